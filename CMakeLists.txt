@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(unfold VERSION 0.1.0 LANGUAGES CXX)
+
+# C++23 for std::expected (g++ 12's libstdc++ has it); the rest of the code is plain C++20.
+set(CMAKE_CXX_STANDARD 23)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(UNFOLD_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(draco REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_library(CHOLMOD_LIBRARY NAMES cholmod REQUIRED)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(TINYGLTF_LIBRARY NAMES tinygltf REQUIRED)
+find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+
+# CHOLMOD as one imported target (Debian ships no CMake config for it).
+add_library(unfold_cholmod INTERFACE)
+target_include_directories(unfold_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(unfold_cholmod INTERFACE ${CHOLMOD_LIBRARY})
+
+# Warnings for our own targets only.
+add_library(unfold_warnings INTERFACE)
+target_compile_options(unfold_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+
+add_subdirectory(proto)
+add_subdirectory(core)
+
+if(UNFOLD_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

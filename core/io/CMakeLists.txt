@@ -1,0 +1,14 @@
+add_library(unfold_io STATIC
+  accessor.cpp
+  draco_decode.cpp
+  glb.cpp
+  read_drc.cpp
+  read_gltf.cpp
+  read_scene.cpp
+  triangulate.cpp
+  write_scene.cpp)
+add_library(unfold::io ALIAS unfold_io)
+target_include_directories(unfold_io SYSTEM PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(unfold_io
+  PUBLIC unfold::common unfold::mesh Eigen3::Eigen
+  PRIVATE unfold_warnings ${TINYGLTF_LIBRARY} draco::draco nlohmann_json::nlohmann_json)

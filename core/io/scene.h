@@ -1,0 +1,81 @@
+#pragma once
+//! A decoded input file: the triangle primitives we unwrap plus an opaque document that the writer uses to
+//! reproduce everything else (nodes, materials, skins, animations, extensions) as it was.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/result.h"
+#include "mesh/mesh.h"
+
+namespace unfold {
+
+enum class InputFormat { glb, gltf, drc };
+
+//! One triangle primitive (mode 4, 5 or 6) of the input, as a plain mesh.
+struct ScenePrimitive {
+  std::uint32_t mesh = 0;       //!< glTF mesh index (0 for .drc)
+  std::uint32_t primitive = 0;  //!< primitive index within that mesh
+  //! positions = the primitive's POSITION accessor (one per glTF vertex); triangles index those vertices
+  //! (strips and fans expanded, restart-degenerate strip/fan triangles dropped, as the glTF spec implies).
+  TriangleMesh mesh_data;
+  int uv_sets = 0;  //!< how many TEXCOORD_n the primitive already has
+};
+
+struct Document;  //!< opaque: the parsed glTF (or the decoded Draco mesh) and its binary data
+
+struct Scene {
+  InputFormat format = InputFormat::glb;
+  std::vector<ScenePrimitive> primitives;  //!< triangle primitives in mesh order, then primitive order
+  std::shared_ptr<const Document> document;
+};
+
+//! Resolves a relative URI of an external buffer or image (only `.gltf` files read from disk need one).
+using ResourceResolver = std::function<Result<std::vector<std::uint8_t>>(std::string_view uri)>;
+
+struct ReadOptions {
+  ResourceResolver resolver;                //!< empty: external URIs are an error
+  std::uint64_t max_vertices = 50'000'000;  //!< refuse declared counts above this before allocating
+};
+
+//! Sniffs the format (GLB magic, JSON, Draco "DRACO" magic) and decodes. Errors: malformed_input (with a JSON
+//! pointer where possible), unsupported (e.g. an unknown required extension), unprocessable.
+Result<Scene> read_scene(std::span<const std::uint8_t> bytes, const ReadOptions& options);
+
+enum class OutputContainer { glb, gltf_embedded };
+
+struct WriteOptions {
+  OutputContainer container = OutputContainer::glb;
+  int uv_set = -1;  //!< -1 (auto): TEXCOORD_<first free>; n >= 0: write TEXCOORD_n (replacing it if present)
+};
+
+//! New UVs of one primitive: 3 per triangle of ScenePrimitive::mesh_data, in corner order.
+struct PrimitiveUv {
+  std::vector<Eigen::Vector2d> corner_uv;
+};
+
+//! What the writer did per primitive, for the metrics.
+struct WrittenPrimitive {
+  int uv_set = 0;                  //!< the TEXCOORD_n index written
+  std::uint32_t vertices_in = 0;   //!< glTF vertices before seam splitting
+  std::uint32_t vertices_out = 0;  //!< after
+};
+
+struct WrittenScene {
+  std::vector<std::uint8_t> bytes;
+  std::vector<WrittenPrimitive> primitives;
+};
+
+//! Writes the document with each triangle primitive re-indexed: a vertex is split wherever its corners get
+//! different UVs, and every attribute (and morph target) follows the split; everything else is kept.
+//! Precondition: uvs.size() == scene.primitives.size(), each with 3 UVs per triangle.
+Result<WrittenScene> write_scene(const Scene& scene, std::span<const PrimitiveUv> uvs,
+                                 const WriteOptions& options);
+
+}  // namespace unfold

@@ -1,0 +1,370 @@
+//! write_scene: the original JSON with its buffers merged into one, each triangle primitive re-indexed with
+//! seam-split vertices and fresh accessors, everything else kept as it was.
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <unordered_map>
+
+#include "io/document.h"
+#include "io/glb.h"
+
+namespace unfold {
+
+namespace {
+
+using json = nlohmann::json;
+
+constexpr int kArrayBuffer = 34962;
+constexpr int kElementArrayBuffer = 34963;
+
+//! The single output buffer and the JSON arrays that describe it.
+struct Output {
+  std::vector<std::uint8_t> bin;
+  json* views = nullptr;
+  json* accessors = nullptr;
+};
+
+std::string base64(std::span<const std::uint8_t> bytes) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+    std::uint32_t chunk = std::uint32_t{bytes[i]} << 16;
+    if (n > 1) chunk |= std::uint32_t{bytes[i + 1]} << 8;
+    if (n > 2) chunk |= bytes[i + 2];
+    for (std::size_t k = 0; k < 4; ++k) out.push_back(k <= n ? kAlphabet[(chunk >> (18 - 6 * k)) & 63] : '=');
+  }
+  return out;
+}
+
+void align(std::vector<std::uint8_t>& bytes, std::size_t to) {
+  bytes.resize((bytes.size() + to - 1) / to * to, 0);
+}
+
+std::uint64_t add_view(Output& out, std::span<const std::uint8_t> bytes, int target, std::size_t stride) {
+  align(out.bin, 4);
+  json view = {{"buffer", 0}, {"byteOffset", out.bin.size()}, {"byteLength", bytes.size()}};
+  if (target) view["target"] = target;
+  if (stride) view["byteStride"] = stride;
+  out.bin.insert(out.bin.end(), bytes.begin(), bytes.end());
+  out.views->push_back(std::move(view));
+  return out.views->size() - 1;
+}
+
+json bound(const AttributeData& data, bool want_max) {
+  json out = json::array();
+  for (int c = 0; c < data.components; ++c) {
+    double best = data.raw(0, c);
+    for (std::uint32_t i = 1; i < data.count; ++i) {
+      const double v = data.raw(i, c);
+      best = want_max ? std::max(best, v) : std::min(best, v);
+    }
+    if (data.component_type == kFloat)
+      out.push_back(best);
+    else
+      out.push_back(static_cast<std::int64_t>(best));
+  }
+  return out;
+}
+
+//! Appends `data` as a new accessor (vertex attribute: elements padded to 4-byte strides).
+std::uint64_t add_accessor(Output& out, const AttributeData& data, bool with_bounds, int target) {
+  const std::size_t element = data.element_size();
+  std::size_t stride = 0;
+  std::uint64_t view = 0;
+  if (target == kArrayBuffer && element % 4 != 0) {
+    stride = (element + 3) / 4 * 4;
+    std::vector<std::uint8_t> padded(std::size_t{data.count} * stride, 0);
+    for (std::uint32_t i = 0; i < data.count; ++i)
+      std::memcpy(padded.data() + i * stride, data.bytes.data() + i * element, element);
+    view = add_view(out, padded, target, stride);
+  } else {
+    view = add_view(out, data.bytes, target, 0);
+  }
+  json accessor = {{"bufferView", view},
+                   {"componentType", data.component_type},
+                   {"count", data.count},
+                   {"type", data.type}};
+  if (data.normalized) accessor["normalized"] = true;
+  if (with_bounds && data.count > 0) {
+    accessor["min"] = bound(data, false);
+    accessor["max"] = bound(data, true);
+  }
+  out.accessors->push_back(std::move(accessor));
+  return out.accessors->size() - 1;
+}
+
+AttributeData gather(const AttributeData& data, const std::vector<std::uint32_t>& source) {
+  AttributeData out = data;
+  const std::size_t element = data.element_size();
+  out.count = static_cast<std::uint32_t>(source.size());
+  out.bytes.assign(source.size() * element, 0);
+  for (std::size_t i = 0; i < source.size(); ++i)
+    std::memcpy(out.bytes.data() + i * element, data.bytes.data() + std::size_t{source[i]} * element,
+                element);
+  return out;
+}
+
+struct CornerKey {
+  std::uint32_t vertex, u, v;
+  bool operator==(const CornerKey&) const = default;
+};
+struct CornerHash {
+  std::size_t operator()(const CornerKey& k) const {
+    std::uint64_t h = k.vertex * 0x9E3779B97F4A7C15ull;
+    h ^= (std::uint64_t{k.u} << 32 | k.v) + 0x7F4A7C159E3779B9ull + (h << 6) + (h >> 2);
+    return static_cast<std::size_t>(h);
+  }
+};
+
+//! The seam split: new vertex = unique (original vertex, float UV) in first-seen corner order.
+struct Split {
+  std::vector<std::uint32_t> source;   //!< original vertex of each new vertex
+  std::vector<std::uint32_t> indices;  //!< 3 new vertices per triangle
+  AttributeData uv;                    //!< float VEC2, one per new vertex
+};
+
+Result<Split> split_vertices(const ScenePrimitive& primitive, const PrimitiveUv& uv) {
+  Split split;
+  split.uv.component_type = kFloat;
+  split.uv.type = "VEC2";
+  split.uv.components = 2;
+  std::unordered_map<CornerKey, std::uint32_t, CornerHash> seen;
+  seen.reserve(uv.corner_uv.size());
+  split.indices.reserve(uv.corner_uv.size());
+  std::vector<float> uvs;
+  for (std::size_t corner = 0; corner < uv.corner_uv.size(); ++corner) {
+    const Eigen::Vector2d& value = uv.corner_uv[corner];
+    if (!std::isfinite(value.x()) || !std::isfinite(value.y()))
+      return fail(Errc::invalid_argument, "UV of corner " + std::to_string(corner) + " is not finite");
+    const float u = static_cast<float>(value.x()), v = static_cast<float>(value.y());
+    if (!std::isfinite(u) || !std::isfinite(v))
+      return fail(Errc::invalid_argument, "UV of corner " + std::to_string(corner) + " overflows float32");
+    const std::uint32_t vertex = primitive.mesh_data.triangles[corner / 3][corner % 3];
+    const CornerKey key{vertex, std::bit_cast<std::uint32_t>(u), std::bit_cast<std::uint32_t>(v)};
+    auto [it, inserted] = seen.try_emplace(key, static_cast<std::uint32_t>(split.source.size()));
+    if (inserted) {
+      split.source.push_back(vertex);
+      uvs.push_back(u);
+      uvs.push_back(v);
+    }
+    split.indices.push_back(it->second);
+  }
+  split.uv.count = static_cast<std::uint32_t>(split.source.size());
+  split.uv.bytes.resize(uvs.size() * sizeof(float));
+  std::memcpy(split.uv.bytes.data(), uvs.data(), split.uv.bytes.size());
+  return split;
+}
+
+AttributeData index_data(const std::vector<std::uint32_t>& indices, std::size_t vertex_count) {
+  AttributeData data;
+  data.type = "SCALAR";
+  data.components = 1;
+  data.count = static_cast<std::uint32_t>(indices.size());
+  // 65535 is the primitive-restart value of u16 indices, which glTF forbids.
+  if (vertex_count < 65535) {
+    data.component_type = kUnsignedShort;
+    data.bytes.resize(indices.size() * 2);
+    for (std::size_t i = 0; i < indices.size(); ++i) {
+      const auto v = static_cast<std::uint16_t>(indices[i]);
+      std::memcpy(data.bytes.data() + i * 2, &v, 2);
+    }
+  } else {
+    data.component_type = kUnsignedInt;
+    data.bytes.resize(indices.size() * 4);
+    std::memcpy(data.bytes.data(), indices.data(), data.bytes.size());
+  }
+  return data;
+}
+
+int chosen_uv_set(const PrimitiveData& data, int option) {
+  if (option >= 0) return option;
+  for (int n = 0;; ++n) {
+    const std::string name = "TEXCOORD_" + std::to_string(n);
+    if (std::none_of(data.attributes.begin(), data.attributes.end(),
+                     [&](const auto& a) { return a.name == name; }))
+      return n;
+  }
+}
+
+json write_attributes(Output& out, const std::vector<NamedAttribute>& attributes, const Split& split,
+                      const std::string& skip) {
+  json map = json::object();
+  for (const auto& a : attributes) {
+    if (a.name == skip) continue;
+    map[a.name] = add_accessor(out, gather(a.data, split.source), a.name == "POSITION", kArrayBuffer);
+  }
+  return map;
+}
+
+Result<WrittenPrimitive> write_primitive(const ScenePrimitive& primitive, const PrimitiveData& data,
+                                         const PrimitiveUv& uv, int uv_set_option, Output& out,
+                                         json& target) {
+  WrittenPrimitive written;
+  written.uv_set = chosen_uv_set(data, uv_set_option);
+  written.vertices_in = static_cast<std::uint32_t>(primitive.mesh_data.positions.size());
+  if (primitive.mesh_data.triangles.empty()) return written;  // nothing to index: left as it was
+  auto split = split_vertices(primitive, uv);
+  if (!split) return std::unexpected(split.error());
+  written.vertices_out = static_cast<std::uint32_t>(split->source.size());
+  const std::string uv_name = "TEXCOORD_" + std::to_string(written.uv_set);
+  json attributes = write_attributes(out, data.attributes, *split, uv_name);
+  attributes[uv_name] = add_accessor(out, split->uv, true, kArrayBuffer);
+  target["attributes"] = std::move(attributes);
+  if (!data.targets.empty()) {
+    json targets = json::array();
+    for (const auto& t : data.targets) targets.push_back(write_attributes(out, t, *split, ""));
+    target["targets"] = std::move(targets);
+  }
+  target["indices"] =
+      add_accessor(out, index_data(split->indices, split->source.size()), false, kElementArrayBuffer);
+  target["mode"] = 4;
+  if (target.contains("extensions") && target["extensions"].is_object()) {
+    target["extensions"].erase("KHR_draco_mesh_compression");
+    if (target["extensions"].empty()) target.erase("extensions");
+  }
+  return written;
+}
+
+//! Copies every original buffer into the output buffer and points the bufferViews at the copies.
+void merge_buffers(const Document& doc, Output& out) {
+  std::vector<std::size_t> base;
+  for (const auto& buffer : doc.buffers) {
+    align(out.bin, 4);
+    base.push_back(out.bin.size());
+    out.bin.insert(out.bin.end(), buffer.begin(), buffer.end());
+  }
+  for (auto& view : *out.views) {
+    if (!view.is_object() || !view.contains("buffer") || !view["buffer"].is_number_unsigned()) continue;
+    const auto b = view["buffer"].get<std::size_t>();
+    if (b >= base.size()) continue;
+    const std::uint64_t offset = view.contains("byteOffset") && view["byteOffset"].is_number_unsigned()
+                                     ? view["byteOffset"].get<std::uint64_t>()
+                                     : 0;
+    view["buffer"] = 0;
+    view["byteOffset"] = offset + base[b];
+  }
+}
+
+std::string sniff_mime(const std::vector<std::uint8_t>& bytes) {
+  auto has = [&](std::size_t at, std::string_view magic) {
+    return bytes.size() >= at + magic.size() &&
+           std::equal(magic.begin(), magic.end(), bytes.begin() + static_cast<std::ptrdiff_t>(at),
+                      [](char a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; });
+  };
+  if (has(0, "\x89PNG")) return "image/png";
+  if (has(0, "\xFF\xD8\xFF")) return "image/jpeg";
+  if (has(0, "RIFF") && has(8, "WEBP")) return "image/webp";
+  if (has(0, "\xABKTX 20")) return "image/ktx2";
+  return "";
+}
+
+//! External images resolved at read time become bufferViews of the output buffer.
+void embed_images(const Document& doc, json& gltf, Output& out) {
+  if (!gltf.contains("images")) return;
+  auto& images = gltf["images"];
+  for (std::size_t i = 0; i < images.size() && i < doc.external_images.size(); ++i) {
+    if (!doc.external_images[i]) continue;
+    std::string mime = images[i].value("mimeType", std::string());
+    if (mime.empty()) mime = sniff_mime(*doc.external_images[i]);
+    if (mime.empty()) continue;  // unknown image type: keep the uri
+    images[i].erase("uri");
+    images[i]["mimeType"] = mime;
+    images[i]["bufferView"] = add_view(out, *doc.external_images[i], 0, 0);
+  }
+}
+
+bool uses_draco(const json& gltf) {
+  if (!gltf.contains("meshes")) return false;
+  for (const auto& mesh : gltf["meshes"])
+    if (mesh.contains("primitives"))
+      for (const auto& p : mesh["primitives"])
+        if (p.contains("extensions") && p["extensions"].is_object() &&
+            p["extensions"].contains("KHR_draco_mesh_compression"))
+          return true;
+  return false;
+}
+
+void drop_unused_draco(json& gltf) {
+  if (uses_draco(gltf)) return;
+  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+    if (!gltf.contains(key) || !gltf[key].is_array()) continue;
+    json kept = json::array();
+    for (const auto& name : gltf[key])
+      if (name != "KHR_draco_mesh_compression") kept.push_back(name);
+    if (kept.empty())
+      gltf.erase(key);
+    else
+      gltf[key] = std::move(kept);
+  }
+}
+
+Status check_uvs(const Scene& scene, std::span<const PrimitiveUv> uvs, const WriteOptions& options) {
+  if (!scene.document) return fail(Errc::invalid_argument, "the scene has no document (not from read_scene)");
+  if (uvs.size() != scene.primitives.size() || scene.document->primitives.size() != scene.primitives.size())
+    return fail(Errc::invalid_argument,
+                "expected UVs for " + std::to_string(scene.primitives.size()) + " primitives");
+  for (std::size_t i = 0; i < uvs.size(); ++i)
+    if (uvs[i].corner_uv.size() != scene.primitives[i].mesh_data.triangles.size() * 3)
+      return fail(Errc::invalid_argument, "primitive " + std::to_string(i) + " needs 3 UVs per triangle");
+  if (options.uv_set < -1) return fail(Errc::invalid_argument, "uv_set must be -1 or a TEXCOORD index");
+  return {};
+}
+
+Result<WrittenScene> write_document(const Scene& scene, std::span<const PrimitiveUv> uvs,
+                                    const WriteOptions& options) {
+  const Document& doc = *scene.document;
+  json gltf = doc.json;
+  if (!gltf.contains("bufferViews")) gltf["bufferViews"] = json::array();
+  if (!gltf.contains("accessors")) gltf["accessors"] = json::array();
+  Output out{{}, &gltf["bufferViews"], &gltf["accessors"]};
+  merge_buffers(doc, out);
+  embed_images(doc, gltf, out);
+  WrittenScene written;
+  for (std::size_t i = 0; i < scene.primitives.size(); ++i) {
+    const ScenePrimitive& primitive = scene.primitives[i];
+    json& target = gltf["meshes"][primitive.mesh]["primitives"][primitive.primitive];
+    auto result = write_primitive(primitive, doc.primitives[i], uvs[i], options.uv_set, out, target);
+    if (!result) return std::unexpected(result.error());
+    written.primitives.push_back(*result);
+  }
+  drop_unused_draco(gltf);
+  if (gltf["bufferViews"].empty()) gltf.erase("bufferViews");
+  if (gltf["accessors"].empty()) gltf.erase("accessors");
+  if (out.bin.empty()) {
+    gltf.erase("buffers");
+  } else {
+    align(out.bin, 4);
+    json buffer = {{"byteLength", out.bin.size()}};
+    if (options.container == OutputContainer::gltf_embedded)
+      buffer["uri"] = "data:application/octet-stream;base64," + base64(out.bin);
+    gltf["buffers"] = json::array({std::move(buffer)});
+  }
+  const std::string text = gltf.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (options.container == OutputContainer::gltf_embedded)
+    written.bytes.assign(text.begin(), text.end());
+  else
+    written.bytes = build_glb(text, out.bin);
+  return written;
+}
+
+}  // namespace
+
+Result<WrittenScene> write_scene(const Scene& scene, std::span<const PrimitiveUv> uvs,
+                                 const WriteOptions& options) {
+  UNFOLD_RETURN_IF_ERROR(check_uvs(scene, uvs, options));
+  try {
+    return write_document(scene, uvs, options);
+  } catch (const std::bad_alloc&) {
+    return fail(Errc::too_large, "out of memory while writing the output");
+  } catch (const std::exception& e) {
+    return fail(Errc::internal, std::string("writing the glTF failed: ") + e.what());
+  }
+}
+
+}  // namespace unfold

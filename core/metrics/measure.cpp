@@ -1,0 +1,484 @@
+//! measure_atlas: uvjudge's per-primitive analysis (lib/metrics.mjs, lib/judge.mjs) on one UvLayout.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <numeric>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "metrics/metrics.h"
+#include "metrics/overlap_search.h"
+#include "metrics/uv_triangle.h"
+
+namespace unfold {
+namespace {
+
+using metrics_detail::Corners3d;
+using metrics_detail::TriangleDistortion;
+using metrics_detail::UvCorners;
+
+constexpr std::uint8_t kHasUv = 1, kZero3d = 2, kDegenerateUv = 4, kIncluded = 8;
+constexpr std::size_t kPollEvery = 1 << 16;
+
+//! Everything measured per triangle, plus the welding and chart labels.
+struct Analysis {
+  std::vector<std::uint8_t> flags;
+  std::vector<double> a3, a2;
+  std::vector<TriangleDistortion> distortion;
+  std::vector<std::uint32_t> position_id;  //!< per vertex: quantised position
+  std::vector<std::uint32_t> corner_id;    //!< per corner: quantised (position, UV); kNone without UV
+  std::vector<std::uint32_t> chart;        //!< per triangle; kNone without UV
+  std::uint32_t charts = 0;
+  double sum_a3 = 0, sum_a2 = 0;
+};
+
+Status validate(const UvLayout& layout) {
+  if (layout.corner_uv.size() != 3 * layout.triangles.size())
+    return fail(Errc::invalid_argument, "metrics: corner_uv must hold 3 UVs per triangle");
+  for (const auto& t : layout.triangles)
+    for (auto v : t)
+      if (v >= layout.positions.size())
+        return fail(Errc::invalid_argument, "metrics: vertex index out of range");
+  return {};
+}
+
+Status poll(std::size_t i, const RunContext& run) {
+  if ((i + 1) % kPollEvery == 0) return run.check();
+  return {};
+}
+
+Corners3d corners_3d(const UvLayout& layout, std::size_t t) {
+  const auto& tri = layout.triangles[t];
+  return {layout.positions[tri[0]], layout.positions[tri[1]], layout.positions[tri[2]]};
+}
+
+UvCorners corners_uv(const UvLayout& layout, std::size_t t) {
+  return {layout.corner_uv[3 * t], layout.corner_uv[3 * t + 1], layout.corner_uv[3 * t + 2]};
+}
+
+bool finite_uv(const Eigen::Vector2d& uv) { return std::isfinite(uv.x()) && std::isfinite(uv.y()); }
+
+//! Areas, the zero / degenerate classification and Sander's per-triangle distortion.
+Status analyse_triangles(const UvLayout& layout, Analysis& an, const RunContext& run) {
+  const std::size_t n = layout.triangles.size();
+  an.flags.assign(n, 0);
+  an.a3.assign(n, 0.0);
+  an.a2.assign(n, 0.0);
+  an.distortion.assign(n, {});
+  for (std::size_t t = 0; t < n; ++t) {
+    an.a3[t] = metrics_detail::area_3d(corners_3d(layout, t));
+    an.sum_a3 += an.a3[t];
+    const auto uv = corners_uv(layout, t);
+    if (!finite_uv(uv[0]) || !finite_uv(uv[1]) || !finite_uv(uv[2])) continue;
+    const double a2 = metrics_detail::signed_uv_area(uv);
+    an.a2[t] = std::isfinite(a2) ? a2 : 0.0;
+    an.sum_a2 += std::abs(an.a2[t]);
+    an.flags[t] = kHasUv;
+  }
+  const double zero3 = metrics_detail::kRelZero * an.sum_a3, zero2 = metrics_detail::kRelZero * an.sum_a2;
+  for (std::size_t t = 0; t < n; ++t) {
+    UNFOLD_RETURN_IF_ERROR(poll(t, run));
+    auto& f = an.flags[t];
+    if (an.a3[t] == 0 || an.a3[t] <= zero3) f |= kZero3d;
+    if (!(f & kHasUv)) continue;
+    const double a = std::abs(an.a2[t]);
+    if (a == 0 || a <= zero2) f |= kDegenerateUv;
+    if (f & (kZero3d | kDegenerateUv)) continue;
+    const auto uv = corners_uv(layout, t);
+    const double twice =
+        (uv[1].x() - uv[0].x()) * (uv[2].y() - uv[0].y()) - (uv[2].x() - uv[0].x()) * (uv[1].y() - uv[0].y());
+    if (twice == 0) {
+      f |= kDegenerateUv;
+      continue;
+    }
+    an.distortion[t] = metrics_detail::triangle_distortion(corners_3d(layout, t), uv, an.a3[t]);
+    f |= kIncluded;
+  }
+  return {};
+}
+
+//! Ids such that equal keys (and only those) get equal ids; `unique` keys never equal anything.
+struct WeldKey {
+  std::int64_t a = 0, b = 0, c = 0;
+  std::uint32_t unique = 0;  //!< index + 1 for non-finite data, else 0
+  std::uint32_t index = 0;
+  auto tie() const { return std::tuple(a, b, c, unique); }
+};
+
+std::vector<std::uint32_t> weld(std::vector<WeldKey> keys, std::size_t count) {
+  std::sort(keys.begin(), keys.end(), [](const WeldKey& x, const WeldKey& y) {
+    return std::tuple(x.a, x.b, x.c, x.unique, x.index) < std::tuple(y.a, y.b, y.c, y.unique, y.index);
+  });
+  std::vector<std::uint32_t> ids(count, kNone);
+  std::uint32_t next = 0;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (i > 0 && keys[i].tie() != keys[i - 1].tie()) ++next;
+    ids[keys[i].index] = next;
+  }
+  return ids;
+}
+
+std::int64_t quantise(double x, double step) {
+  constexpr double kLimit = 9.0e18;  // inside int64; only reached with a zero-size bbox (step 1e-30)
+  return static_cast<std::int64_t>(std::clamp(metrics_detail::js_round(x / step), -kLimit, kLimit));
+}
+
+//! Positions on a grid of 1e-6 × the bbox diagonal of the referenced vertices.
+void weld_positions(const UvLayout& layout, Analysis& an) {
+  std::vector<char> referenced(layout.positions.size(), 0);
+  for (const auto& t : layout.triangles)
+    for (auto v : t) referenced[v] = 1;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (std::size_t v = 0; v < layout.positions.size(); ++v) {
+    if (!referenced[v] || !layout.positions[v].allFinite()) continue;
+    lo = lo.cwiseMin(layout.positions[v]);
+    hi = hi.cwiseMax(layout.positions[v]);
+  }
+  const double diag = (hi.array() >= lo.array()).all() ? (hi - lo).norm() : 0.0;
+  const double step = diag > 0 ? diag * metrics_detail::kWeldRel : 1e-30;
+  std::vector<WeldKey> keys(layout.positions.size());
+  for (std::size_t v = 0; v < keys.size(); ++v) {
+    const auto& p = layout.positions[v];
+    keys[v].index = static_cast<std::uint32_t>(v);
+    if (!p.allFinite()) {
+      keys[v].unique = static_cast<std::uint32_t>(v + 1);
+      continue;
+    }
+    keys[v].a = quantise(p.x(), step), keys[v].b = quantise(p.y(), step), keys[v].c = quantise(p.z(), step);
+  }
+  an.position_id = weld(std::move(keys), layout.positions.size());
+}
+
+//! UV extent over the corners of triangles with UVs.
+double uv_extent(const UvLayout& layout, const Analysis& an) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
+  for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
+    if (!(an.flags[t] & kHasUv)) continue;
+    for (int k = 0; k < 3; ++k) {
+      lo = lo.cwiseMin(layout.corner_uv[3 * t + k]);
+      hi = hi.cwiseMax(layout.corner_uv[3 * t + k]);
+    }
+  }
+  return (hi.array() >= lo.array()).all() ? (hi - lo).maxCoeff() : 0.0;
+}
+
+//! Corners on (quantised position, UV on a grid of 1e-6 × max(1, UV extent)).
+void weld_corners(const UvLayout& layout, Analysis& an) {
+  const double step = metrics_detail::kWeldRel * std::max(1.0, uv_extent(layout, an));
+  std::vector<WeldKey> keys;
+  keys.reserve(layout.corner_uv.size());
+  for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
+    if (!(an.flags[t] & kHasUv)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const auto& uv = layout.corner_uv[3 * t + k];
+      keys.push_back({quantise(uv.x(), step), quantise(uv.y(), step), an.position_id[layout.triangles[t][k]],
+                      0, static_cast<std::uint32_t>(3 * t + k)});
+    }
+  }
+  an.corner_id = weld(std::move(keys), layout.corner_uv.size());
+}
+
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+//! Connected components through edges whose endpoints agree in quantised position and UV.
+Status label_charts(const UvLayout& layout, Analysis& an, const RunContext& run) {
+  const std::size_t n = layout.triangles.size();
+  struct EdgeRecord {
+    std::uint32_t a, b, t;
+  };
+  std::vector<EdgeRecord> edges;
+  edges.reserve(3 * n);
+  for (std::size_t t = 0; t < n; ++t) {
+    if (!(an.flags[t] & kHasUv)) continue;
+    for (int e = 0; e < 3; ++e) {
+      const auto a = an.corner_id[3 * t + e], b = an.corner_id[3 * t + (e + 1) % 3];
+      if (a != b) edges.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(t)});
+    }
+  }
+  std::sort(edges.begin(), edges.end(), [](const EdgeRecord& x, const EdgeRecord& y) {
+    return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t);
+  });
+  UNFOLD_RETURN_IF_ERROR(run.check());
+  std::vector<std::uint32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (std::size_t i = 1; i < edges.size(); ++i) {
+    if (edges[i].a != edges[i - 1].a || edges[i].b != edges[i - 1].b) continue;
+    const auto r1 = find_root(parent, edges[i].t), r2 = find_root(parent, edges[i - 1].t);
+    if (r1 != r2) parent[std::max(r1, r2)] = std::min(r1, r2);
+  }
+  an.chart.assign(n, kNone);
+  std::vector<std::uint32_t> chart_of_root(n, kNone);
+  for (std::size_t t = 0; t < n; ++t) {
+    if (!(an.flags[t] & kHasUv)) continue;
+    auto& c = chart_of_root[find_root(parent, static_cast<std::uint32_t>(t))];
+    if (c == kNone) c = an.charts++;
+    an.chart[t] = c;
+  }
+  return {};
+}
+
+//! Per-chart sums: areas, majority orientation, and the distortion sums (unnormalised).
+struct ChartSums {
+  std::uint64_t triangles = 0, flipped = 0;
+  double a2 = 0, a3 = 0, signed_a2 = 0;
+  double incl_a2 = 0, incl_a3 = 0, l2 = 0, max_big = 0, qc = 0;
+};
+
+std::vector<ChartSums> chart_sums(const Analysis& an) {
+  std::vector<ChartSums> sums(an.charts);
+  for (std::size_t t = 0; t < an.flags.size(); ++t) {
+    if (an.chart[t] == kNone) continue;
+    auto& c = sums[an.chart[t]];
+    ++c.triangles;
+    c.a2 += std::abs(an.a2[t]);
+    c.a3 += an.a3[t];
+    if (!(an.flags[t] & kDegenerateUv)) c.signed_a2 += an.a2[t];
+    if (!(an.flags[t] & kIncluded)) continue;
+    const auto& d = an.distortion[t];
+    c.incl_a2 += std::abs(an.a2[t]);
+    c.incl_a3 += an.a3[t];
+    c.l2 += 0.5 * (d.big + d.small) * an.a3[t];
+    c.max_big = std::max(c.max_big, d.big);
+    c.qc += d.qc * an.a3[t];
+  }
+  for (std::size_t t = 0; t < an.flags.size(); ++t) {
+    if (an.chart[t] == kNone || (an.flags[t] & kDegenerateUv)) continue;
+    auto& c = sums[an.chart[t]];
+    const bool positive_majority = c.signed_a2 >= 0;
+    if ((an.a2[t] > 0) != positive_majority) ++c.flipped;
+  }
+  return sums;
+}
+
+//! Seams: edges welded by position whose triangles disagree on the UVs of the endpoints or on the chart.
+double seam_length(const UvLayout& layout, const Analysis& an) {
+  struct SeamRecord {
+    std::uint32_t pa, pb, ua, ub, chart, corner;
+  };
+  std::vector<SeamRecord> recs;
+  recs.reserve(layout.corner_uv.size());
+  for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
+    if (!(an.flags[t] & kHasUv)) continue;
+    for (std::uint32_t e = 0; e < 3; ++e) {
+      const std::uint32_t ca = static_cast<std::uint32_t>(3 * t + e),
+                          cb = static_cast<std::uint32_t>(3 * t + (e + 1) % 3);
+      const auto a = an.position_id[layout.triangles[t][e]],
+                 b = an.position_id[layout.triangles[t][(e + 1) % 3]];
+      if (a == b) continue;
+      if (a < b)
+        recs.push_back({a, b, an.corner_id[ca], an.corner_id[cb], an.chart[t], ca});
+      else
+        recs.push_back({b, a, an.corner_id[cb], an.corner_id[ca], an.chart[t], ca});
+    }
+  }
+  std::sort(recs.begin(), recs.end(), [](const SeamRecord& x, const SeamRecord& y) {
+    return std::tie(x.pa, x.pb, x.corner) < std::tie(y.pa, y.pb, y.corner);
+  });
+  double length = 0;
+  for (std::size_t s = 0; s < recs.size();) {
+    std::size_t e = s + 1;
+    bool differs = false;
+    for (; e < recs.size() && recs[e].pa == recs[s].pa && recs[e].pb == recs[s].pb; ++e)
+      differs |= recs[e].ua != recs[s].ua || recs[e].ub != recs[s].ub || recs[e].chart != recs[s].chart;
+    if (differs) {
+      const std::uint32_t t = recs[s].corner / 3, k = recs[s].corner % 3;
+      length +=
+          (layout.positions[layout.triangles[t][k]] - layout.positions[layout.triangles[t][(k + 1) % 3]])
+              .norm();
+    }
+    s = e;
+  }
+  return length;
+}
+
+//! Distinct (vertex, UV) pairs used by triangles with UVs, and how many lie inside [0,1]^2.
+void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics& m) {
+  std::vector<std::tuple<std::uint32_t, double, double>> verts;
+  verts.reserve(layout.corner_uv.size());
+  for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
+    if (!(an.flags[t] & kHasUv)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const auto& uv = layout.corner_uv[3 * t + k];
+      verts.emplace_back(layout.triangles[t][k], uv.x() + 0.0, uv.y() + 0.0);
+    }
+  }
+  std::sort(verts.begin(), verts.end());
+  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  constexpr double tol = metrics_detail::kInsideTol;
+  m.uv_vertices = verts.size();
+  m.uv_inside = std::count_if(verts.begin(), verts.end(), [](const auto& v) {
+    const double u = std::get<1>(v), w = std::get<2>(v);
+    return u >= -tol && u <= 1 + tol && w >= -tol && w <= 1 + tol;
+  });
+}
+
+Status count_overlaps(const UvLayout& layout, const Analysis& an, const MetricsOptions& options,
+                      AtlasMetrics& m, const RunContext& run) {
+  std::vector<UvCorners> tris;
+  for (std::size_t t = 0; t < layout.triangles.size(); ++t)
+    if ((an.flags[t] & kHasUv) && !(an.flags[t] & kDegenerateUv)) tris.push_back(corners_uv(layout, t));
+  metrics_detail::OverlapSearchOptions search;
+  search.max_tests = options.max_pair_tests;
+  auto found = metrics_detail::find_overlapping_pairs(tris, search, &run);
+  if (!found) return std::unexpected(found.error());
+  m.overlapping_pairs = found->pairs;
+  m.overlaps_truncated = found->truncated;
+  return {};
+}
+
+std::uint32_t qc_bin(double qc) {
+  if (!std::isfinite(qc)) return kNone - 1;
+  return static_cast<std::uint32_t>(std::max(0.0, std::floor(std::log(qc) / AtlasMetrics::kQcBinWidth)));
+}
+
+//! p95 = the smallest qc whose cumulative 3D area reaches 95 %; and the histogram combine_atlases merges.
+void set_qc_quantiles(std::vector<std::pair<double, double>> qc_weights, double total, AtlasMetrics& m) {
+  std::stable_sort(qc_weights.begin(), qc_weights.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
+  double acc = 0;
+  m.qc_p95 = qc_weights.back().first;
+  for (const auto& [value, weight] : qc_weights) {
+    acc += weight;
+    if (acc >= 0.95 * total) {
+      m.qc_p95 = value;
+      break;
+    }
+  }
+  for (const auto& [value, weight] : qc_weights) {
+    const auto bin = qc_bin(value);
+    if (!m.qc_histogram.empty() && m.qc_histogram.back().first == bin)
+      m.qc_histogram.back().second += weight;
+    else
+      m.qc_histogram.emplace_back(bin, weight);
+  }
+}
+
+//! Stretch, angle and area distortion over the included triangles, the UVs normalised to Σ|A2| = ΣA3.
+void distortion_figures(const Analysis& an, AtlasMetrics& m) {
+  double incl_a3 = 0, incl_a2 = 0;
+  std::vector<std::pair<double, double>> qc_weights;
+  for (std::size_t t = 0; t < an.flags.size(); ++t) {
+    if (!(an.flags[t] & kIncluded)) continue;
+    incl_a3 += an.a3[t];
+    incl_a2 += std::abs(an.a2[t]);
+    qc_weights.emplace_back(an.distortion[t].qc, an.a3[t]);
+  }
+  if (!(incl_a3 > 0 && incl_a2 > 0)) return;
+  const double k = incl_a2 / incl_a3, ln_k = std::log(k);
+  double l2 = 0, max_big = 0, abs_log = 0, outside = 0, qc = 0, qc_max = 0, angle = 0;
+  for (std::size_t t = 0; t < an.flags.size(); ++t) {
+    if (!(an.flags[t] & kIncluded)) continue;
+    const auto& d = an.distortion[t];
+    const double a3 = an.a3[t];
+    l2 += 0.5 * (d.big + d.small) * a3;
+    max_big = std::max(max_big, d.big);
+    const double lr = std::log(std::abs(an.a2[t]) / a3) - ln_k;
+    abs_log += std::abs(lr) * a3;
+    if (lr < -std::numbers::ln2 || lr > std::numbers::ln2) outside += a3;
+    qc += d.qc * a3;
+    qc_max = std::max(qc_max, d.qc);
+    angle += d.angle_error_deg * a3;
+  }
+  m.sum_a3_included = incl_a3;
+  m.sum_l2sq_a3 = l2 * k;
+  m.sum_qc_a3 = qc;
+  m.sum_abslog_a3 = abs_log;
+  m.sum_angle_a3 = angle;
+  m.sum_outside_a3 = outside;
+  m.stretch_l2 = std::sqrt(m.sum_l2sq_a3 / incl_a3);
+  m.stretch_linf = std::sqrt(max_big * k);
+  m.qc_mean = qc / incl_a3;
+  m.qc_max = qc_max;
+  m.angle_error_mean_deg = angle / incl_a3;
+  m.area_distortion = abs_log / incl_a3;
+  m.area_fraction_outside = outside / incl_a3;
+  set_qc_quantiles(std::move(qc_weights), incl_a3, m);
+}
+
+//! Texel density: overall, per chart, and the area-weighted coefficient of variation over charts.
+void density_figures(const std::vector<ChartSums>& charts, const MetricsOptions& options, AtlasMetrics& m) {
+  const double r = options.resolution;
+  double a2 = 0, a3 = 0;
+  for (const auto& c : charts) {
+    a2 += c.a2, a3 += c.a3;
+    if (c.a3 <= 0) continue;
+    const double d = std::sqrt(c.a2 / c.a3);
+    m.sum_chart_w += c.a3, m.sum_chart_wd += c.a3 * d, m.sum_chart_wd2 += c.a3 * d * d;
+  }
+  m.texels_per_unit = a3 > 0 ? r * std::sqrt(a2 / a3) : 0.0;
+  if (!(m.sum_chart_w > 0)) return;
+  const double mean = m.sum_chart_wd / m.sum_chart_w;
+  double var = 0;
+  for (const auto& c : charts)
+    if (c.a3 > 0) var += c.a3 * std::pow(std::sqrt(c.a2 / c.a3) - mean, 2);
+  m.texel_density_cv = mean > 0 ? std::sqrt(var / m.sum_chart_w) / mean : 0.0;
+}
+
+ChartMetrics chart_figures(const ChartSums& c, double resolution) {
+  ChartMetrics out;
+  out.triangles = c.triangles;
+  out.area_3d = c.a3;
+  out.area_uv = c.a2;
+  out.flipped = c.flipped;
+  out.texel_density = c.a3 > 0 ? resolution * std::sqrt(c.a2 / c.a3) : 0.0;
+  if (c.incl_a3 > 0 && c.incl_a2 > 0) {
+    const double k = c.incl_a2 / c.incl_a3;
+    out.stretch_l2 = std::sqrt(k * c.l2 / c.incl_a3);
+    out.stretch_linf = std::sqrt(k * c.max_big);
+    out.qc_mean = c.qc / c.incl_a3;
+  }
+  return out;
+}
+
+void count_triangles(const Analysis& an, AtlasMetrics& m) {
+  m.triangles = an.flags.size();
+  for (std::size_t t = 0; t < an.flags.size(); ++t) {
+    if (an.flags[t] & kZero3d) ++m.zero_area_3d;
+    if (an.flags[t] & kDegenerateUv) ++m.degenerate_uv;
+    if (an.flags[t] & kHasUv) m.sum_a3_uv += an.a3[t];
+  }
+  m.area_3d = an.sum_a3;
+  m.uv_area = an.sum_a2;
+  m.charts = an.charts;
+}
+
+}  // namespace
+
+Result<AtlasMetrics> measure_atlas(const UvLayout& layout, const MetricsOptions& options, RunContext& run) {
+  UNFOLD_RETURN_IF_ERROR(validate(layout));
+  if (options.resolution < 1) return fail(Errc::invalid_argument, "metrics: resolution must be positive");
+  Analysis an;
+  UNFOLD_RETURN_IF_ERROR(analyse_triangles(layout, an, run));
+  weld_positions(layout, an);
+  weld_corners(layout, an);
+  UNFOLD_RETURN_IF_ERROR(run.check());
+  UNFOLD_RETURN_IF_ERROR(label_charts(layout, an, run));
+
+  AtlasMetrics m;
+  m.resolution = options.resolution;
+  count_triangles(an, m);
+  const auto charts = chart_sums(an);
+  for (const auto& c : charts) m.flipped += c.flipped;
+  m.seam_length = seam_length(layout, an);
+  m.seam_normalized = m.sum_a3_uv > 0 ? m.seam_length / std::sqrt(m.sum_a3_uv) : 0.0;
+  UNFOLD_RETURN_IF_ERROR(run.check());
+  count_uv_vertices(layout, an, m);
+  m.fraction_inside = m.uv_vertices ? static_cast<double>(m.uv_inside) / m.uv_vertices : 1.0;
+  m.packing_efficiency = m.uv_vertices && m.uv_inside == m.uv_vertices ? m.uv_area : 0.0;
+  distortion_figures(an, m);
+  density_figures(charts, options, m);
+  if (options.per_chart)
+    for (const auto& c : charts) m.chart_metrics.push_back(chart_figures(c, options.resolution));
+  UNFOLD_RETURN_IF_ERROR(run.check());
+  if (options.overlaps) UNFOLD_RETURN_IF_ERROR(count_overlaps(layout, an, options, m, run));
+  return m;
+}
+
+}  // namespace unfold

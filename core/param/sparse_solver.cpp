@@ -1,0 +1,62 @@
+#include "param/sparse_solver.h"
+
+#include <string>
+
+#include <Eigen/CholmodSupport>
+
+namespace unfold {
+
+struct SparseSpdSolver::Impl {
+  Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
+  bool factored = false;
+};
+
+SparseSpdSolver::SparseSpdSolver() : impl_(std::make_unique<Impl>()) {
+  // Simplicial for the many small charts, supernodal where it pays off; CHOLMOD decides from the analysis.
+  impl_->llt.setMode(Eigen::CholmodAuto);
+  cholmod_common& common = impl_->llt.cholmod();
+  common.print = 0;  // errors come back as values, not as text on stderr
+  // AMD only: on mesh graphs METIS saves little fill (~5 % on a 1M-triangle disc) and costs seconds to order.
+  common.nmethods = 1;
+  common.method[0].ordering = CHOLMOD_AMD;
+  common.postorder = 1;
+}
+
+SparseSpdSolver::~SparseSpdSolver() = default;
+
+Status SparseSpdSolver::factor(const Eigen::SparseMatrix<double>& lower) {
+  impl_->factored = false;
+  if (lower.rows() != lower.cols()) return fail(Errc::internal, "sparse solver: matrix is not square");
+  if (lower.rows() == 0) return fail(Errc::internal, "sparse solver: empty matrix");
+  cholmod_common& common = impl_->llt.cholmod();
+  try {
+    impl_->llt.analyzePattern(lower);
+    if (common.status < CHOLMOD_OK)
+      return fail(Errc::internal, "CHOLMOD analysis failed (status " + std::to_string(common.status) + ")");
+    impl_->llt.factorize(lower);
+  } catch (const std::exception& e) {
+    return fail(Errc::internal, std::string("sparse factorization failed: ") + e.what());
+  }
+  if (common.status == CHOLMOD_NOT_POSDEF || impl_->llt.info() != Eigen::Success)
+    return fail(Errc::unprocessable,
+                "the chart's system is not positive definite (disconnected or degenerate chart?)");
+  if (common.status < CHOLMOD_OK)
+    return fail(Errc::internal, "CHOLMOD factorization failed (status " + std::to_string(common.status) + ")");
+  impl_->factored = true;
+  return {};
+}
+
+Result<Eigen::VectorXd> SparseSpdSolver::solve(const Eigen::VectorXd& b) {
+  if (!impl_->factored) return fail(Errc::internal, "sparse solver: solve without a factorization");
+  Eigen::VectorXd x;
+  try {
+    x = impl_->llt.solve(b);
+  } catch (const std::exception& e) {
+    return fail(Errc::internal, std::string("sparse solve failed: ") + e.what());
+  }
+  if (impl_->llt.info() != Eigen::Success || impl_->llt.cholmod().status < CHOLMOD_OK)
+    return fail(Errc::internal, "CHOLMOD solve failed");
+  return x;
+}
+
+}  // namespace unfold

@@ -1,0 +1,167 @@
+#include "pipeline/atlas_builder.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "metrics/metrics.h"
+#include "pack/pack.h"
+#include "param/param.h"
+#include "segment/segment.h"
+
+namespace unfold {
+namespace {
+
+//! Charts whose L2 stretch exceeds this are split: LSCM stays conformal but grows area distortion on
+//! strongly curved charts, and smaller charts bring it back down.
+constexpr double kMaxChartStretch = 1.25;
+
+struct FlatChart {
+  Chart chart;
+  ChartUv uv;
+};
+
+class StageTimer {
+ public:
+  explicit StageTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~StageTimer() {
+    total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// Flattens one chart and says why it must be split, or nothing when it passes the gate.
+std::uint64_t* gate_failure(const Chart& chart, const Result<ChartUv>& uv, GateReport& report) {
+  if (!uv) return &report.split_failed;
+  const ChartGate gate = check_chart(chart.positions, chart.triangles, uv->uv);
+  if (gate.flipped > 0 || gate.degenerate > 0) return &report.split_flipped;
+  if (gate.self_overlap) return &report.split_overlap;
+  if (gate.stretch_l2 > kMaxChartStretch) return &report.split_stretch;
+  return nullptr;
+}
+
+// Flattens every chart; a chart that fails the gate is split and its parts retried. Work is a stack so the
+// output order is a deterministic depth-first order of the segmentation's charts.
+Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas atlas, const MethodOptions& method,
+                                              RunContext& run, GateReport& report) {
+  std::vector<std::vector<FaceIndex>> work(std::make_move_iterator(atlas.charts.rbegin()),
+                                           std::make_move_iterator(atlas.charts.rend()));
+  const double total = static_cast<double>(topology.faces.size());
+  double done = 0;
+  std::vector<FlatChart> flat;
+  while (!work.empty()) {
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    std::vector<FaceIndex> faces = std::move(work.back());
+    work.pop_back();
+    Chart chart = make_chart(topology, faces);
+    Result<ChartUv> uv = parameterize(chart, method, run);
+    if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout))
+      return std::unexpected(uv.error());
+    std::uint64_t* failure = gate_failure(chart, uv, report);
+    if (failure && faces.size() > 1) {
+      ++*failure;
+      auto parts = split_chart(topology, faces, run);
+      if (!parts) return std::unexpected(parts.error());
+      for (auto it = parts->rbegin(); it != parts->rend(); ++it) work.push_back(std::move(*it));
+      continue;
+    }
+    if (!uv) return fail(Errc::internal, "could not flatten a single triangle: " + uv.error().message);
+    done += static_cast<double>(faces.size());
+    run.progress("unfold", done / total);
+    flat.push_back({std::move(chart), std::move(*uv)});
+  }
+  return flat;
+}
+
+// Writes the packed chart UVs to the corners of their faces (glTF v axis pointing down).
+void assign_corner_uvs(const Topology& topology, const std::vector<FlatChart>& charts, const PackResult& packed,
+                       std::vector<Eigen::Vector2d>& corner_uv, std::vector<Eigen::Vector2d>& vertex_uv) {
+  for (std::size_t c = 0; c < charts.size(); ++c) {
+    const Chart& chart = charts[c].chart;
+    for (std::size_t t = 0; t < chart.triangles.size(); ++t) {
+      const FaceIndex face = chart.to_mesh_face[t];
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex local = chart.triangles[t][k];
+        Eigen::Vector2d uv = packed.placements[c].apply(charts[c].uv.uv[local], packed.scale);
+        uv.y() = 1.0 - uv.y();
+        // Chart corners follow the face's corner order; match by welded vertex to be independent of it.
+        for (int j = 0; j < 3; ++j)
+          if (topology.faces[face][j] == chart.to_mesh_vertex[local]) corner_uv[3 * face + j] = uv;
+        Eigen::Vector2d& first = vertex_uv[chart.to_mesh_vertex[local]];
+        if (std::isnan(first.x())) first = uv;
+      }
+    }
+  }
+}
+
+// Degenerate faces get all three corners at one UV point of a neighbouring chart: zero UV area, so they
+// cannot flip, overlap or widen the gutter, and the file still has a UV on every corner.
+void collapse_degenerate_faces(const Topology& topology, const PackOptions& pack, std::vector<Eigen::Vector2d>& corner_uv,
+                               const std::vector<Eigen::Vector2d>& vertex_uv) {
+  const double border = (pack.padding + 0.5) / pack.resolution;
+  for (FaceIndex f = 0; f < topology.faces.size(); ++f) {
+    if (!topology.degenerate[f]) continue;
+    Eigen::Vector2d point(border, border);
+    for (int k = 0; k < 3; ++k)
+      if (!std::isnan(vertex_uv[topology.faces[f][k]].x())) {
+        point = vertex_uv[topology.faces[f][k]];
+        break;
+      }
+    for (int k = 0; k < 3; ++k) corner_uv[3 * f + k] = point;
+  }
+}
+
+}  // namespace
+
+Result<PrimitiveAtlas> build_atlas(const TriangleMesh& mesh, const JobOptions& options, RunContext& run,
+                                   StageTimes& times) {
+  PrimitiveAtlas result;
+  Topology topology;
+  Atlas atlas;
+  {
+    StageTimer timer(times.segment);
+    run.progress("segment", 0.0);
+    auto built = build_topology(mesh, run);
+    if (!built) return std::unexpected(built.error());
+    topology = std::move(*built);
+    auto segmented = segment(topology, options.segment, run);
+    if (!segmented) return std::unexpected(segmented.error());
+    atlas = std::move(*segmented);
+  }
+  result.repairs = topology.repairs;
+  result.gate.charts_segmented = atlas.charts.size();
+
+  std::vector<FlatChart> charts;
+  {
+    StageTimer timer(times.unfold);
+    auto flat = flatten_charts(topology, std::move(atlas), options.method, run, result.gate);
+    if (!flat) return std::unexpected(flat.error());
+    charts = std::move(*flat);
+  }
+  result.gate.charts_final = charts.size();
+
+  StageTimer timer(times.pack);
+  run.progress("pack", 0.0);
+  PackResult packed;
+  if (!charts.empty()) {
+    std::vector<PackChart> boxes(charts.size());
+    for (std::size_t c = 0; c < charts.size(); ++c) boxes[c].points = charts[c].uv.uv;
+    auto placed = pack(boxes, options.pack, run);
+    if (!placed) return std::unexpected(placed.error());
+    packed = std::move(*placed);
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  result.uv.corner_uv.assign(3 * mesh.triangles.size(), Eigen::Vector2d(nan, nan));
+  std::vector<Eigen::Vector2d> vertex_uv(topology.positions.size(), Eigen::Vector2d(nan, nan));
+  assign_corner_uvs(topology, charts, packed, result.uv.corner_uv, vertex_uv);
+  collapse_degenerate_faces(topology, options.pack, result.uv.corner_uv, vertex_uv);
+  // The file stores float32: round here so that the metrics measure exactly the UVs that are written.
+  for (Eigen::Vector2d& uv : result.uv.corner_uv) uv = uv.cast<float>().cast<double>();
+  return result;
+}
+
+}  // namespace unfold

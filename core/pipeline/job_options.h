@@ -1,0 +1,36 @@
+#pragma once
+//! The options of one job, as the request JSON (proto/schemas/options.schema.json) describes them.
+
+#include <map>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "common/result.h"
+#include "io/scene.h"
+#include "metrics/metrics.h"
+#include "pack/pack.h"
+#include "param/param.h"
+#include "segment/segment.h"
+
+namespace unfold {
+
+struct JobOptions {
+  MethodOptions method = LscmOptions{};  //!< "method": how charts are flattened
+  SegmentOptions segment;
+  PackOptions pack;                      //!< "resolution", "padding"
+  WriteOptions output;                   //!< "uv_set" ("auto" or an index), "format" ("glb" | "gltf")
+};
+
+//! Parses a JSON object of options; unknown keys and out-of-range values are invalid_argument errors whose
+//! message names the key.
+Result<JobOptions> parse_job_options(const nlohmann::json& object);
+
+//! The same from string key/value pairs (URL query parameters, CLI flags): values are converted to the
+//! types the schema gives each key, then parsed as above.
+Result<JobOptions> parse_job_options(const std::map<std::string, std::string>& pairs);
+
+//! The canonical JSON of the options (every field, defaults filled in): stored with a job and hashed.
+nlohmann::json to_json(const JobOptions& options);
+
+}  // namespace unfold

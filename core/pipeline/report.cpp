@@ -1,0 +1,73 @@
+#include "pipeline/report.h"
+
+#include "metrics/metrics_json.h"
+
+namespace unfold {
+namespace {
+
+using nlohmann::json;
+
+json repairs_json(std::span<const PrimitiveReport> primitives) {
+  TopologyRepairs sum;
+  for (const auto& p : primitives) {
+    sum.welded_vertices += p.repairs.welded_vertices;
+    sum.degenerate_faces += p.repairs.degenerate_faces;
+    sum.nonmanifold_edges += p.repairs.nonmanifold_edges;
+    sum.inconsistent_edges += p.repairs.inconsistent_edges;
+  }
+  return {{"welded_vertices", sum.welded_vertices},
+          {"degenerate_faces", sum.degenerate_faces},
+          {"nonmanifold_edges", sum.nonmanifold_edges},
+          {"inconsistent_edges", sum.inconsistent_edges}};
+}
+
+json gate_json(std::span<const PrimitiveReport> primitives) {
+  GateReport sum;
+  for (const auto& p : primitives) {
+    sum.charts_segmented += p.gate.charts_segmented;
+    sum.charts_final += p.gate.charts_final;
+    sum.split_flipped += p.gate.split_flipped;
+    sum.split_overlap += p.gate.split_overlap;
+    sum.split_stretch += p.gate.split_stretch;
+    sum.split_failed += p.gate.split_failed;
+  }
+  return {{"charts_segmented", sum.charts_segmented}, {"charts_final", sum.charts_final},
+          {"split_flipped", sum.split_flipped},       {"split_overlap", sum.split_overlap},
+          {"split_stretch", sum.split_stretch},       {"split_failed", sum.split_failed}};
+}
+
+json timings_json(const StageTimes& times, double total_seconds) {
+  return {{"import", times.import}, {"segment", times.segment}, {"unfold", times.unfold},
+          {"pack", times.pack},     {"export", times.exporting}, {"metrics", times.metrics},
+          {"total", total_seconds}};
+}
+
+}  // namespace
+
+json make_report(std::span<const PrimitiveReport> primitives, const JobOptions& options, const StageTimes& times,
+                 double total_seconds) {
+  std::vector<AtlasMetrics> atlases;
+  json per_primitive = json::array();
+  for (const auto& p : primitives) {
+    atlases.push_back(p.metrics);
+    json entry = to_json(p.metrics);
+    entry["mesh"] = p.primitive->mesh;
+    entry["primitive"] = p.primitive->primitive;
+    entry["uv_set"] = p.written.uv_set;
+    entry["vertices_in"] = p.written.vertices_in;
+    entry["vertices_out"] = p.written.vertices_out;
+    per_primitive.push_back(std::move(entry));
+  }
+  AtlasMetrics total = combine_atlases(atlases);
+  total.chart_metrics.clear();
+  json summary = to_json(total);
+  summary["timings"] = timings_json(times, total_seconds);
+  return {{"version", 1},
+          {"summary", std::move(summary)},
+          {"primitives", std::move(per_primitive)},
+          {"repairs", repairs_json(primitives)},
+          {"quality_gate", gate_json(primitives)},
+          {"options", to_json(options)}};
+}
+
+}  // namespace unfold

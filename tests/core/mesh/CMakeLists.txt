@@ -1,0 +1,1 @@
+unfold_add_test(unfold_mesh_test topology_test.cpp)

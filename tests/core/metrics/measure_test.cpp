@@ -1,0 +1,304 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <set>
+#include <string>
+
+#include "layouts.h"
+#include "metrics/metrics.h"
+#include "metrics/metrics_json.h"
+#include "metrics/overlap_search.h"
+#include "metrics/uv_triangle.h"
+#include "support/fixtures.h"
+
+namespace unfold {
+namespace {
+
+using test_layouts::concat;
+using test_layouts::mapped;
+using test_layouts::single_triangle;
+
+AtlasMetrics measure(const UvLayout& layout, MetricsOptions options = {}) {
+  RunContext run;
+  auto m = measure_atlas(layout, options, run);
+  EXPECT_TRUE(m.has_value()) << (m ? "" : m.error().message);
+  return m ? *m : AtlasMetrics{};
+}
+
+Eigen::Vector2d xy(const Eigen::Vector3d& p) { return {p.x(), p.y()}; }
+
+TEST(MeasureAtlas, IsometricRightTriangleIsUndistorted) {
+  const auto m = measure(single_triangle({0, 0}, {1, 0}, {0, 1}));
+  EXPECT_EQ(m.triangles, 1u);
+  EXPECT_EQ(m.charts, 1u);
+  EXPECT_EQ(m.flipped, 0u);
+  EXPECT_NEAR(m.stretch_l2, 1.0, 1e-12);
+  EXPECT_NEAR(m.stretch_linf, 1.0, 1e-12);
+  EXPECT_NEAR(m.qc_mean, 1.0, 1e-12);
+  EXPECT_NEAR(m.qc_max, 1.0, 1e-12);
+  EXPECT_NEAR(m.angle_error_mean_deg, 0.0, 1e-9);
+  EXPECT_NEAR(m.area_distortion, 0.0, 1e-12);
+  EXPECT_NEAR(m.uv_area, 0.5, 1e-15);
+  EXPECT_NEAR(m.packing_efficiency, 0.5, 1e-15);
+  EXPECT_DOUBLE_EQ(m.fraction_inside, 1.0);
+  // texels per unit = R * sqrt(A2 / A3) = R for an isometry
+  EXPECT_NEAR(m.texels_per_unit, 1024.0, 1e-9);
+}
+
+TEST(MeasureAtlas, ScaledByTwoInU) {
+  // UV -> 3D: S_s = (1/2, 0, 0), S_t = (0, 1, 0): a = 1/4, c = 1, b = 0 -> Γ² = 1, γ² = 1/4.
+  // Normalisation Σ|A2| = ΣA3 multiplies squares by k = |A2|/A3 = 2: Γ² = 2, γ² = 1/2.
+  const auto m = measure(single_triangle({0, 0}, {2, 0}, {0, 1}));
+  EXPECT_NEAR(m.stretch_l2, std::sqrt((2.0 + 0.5) / 2.0), 1e-12);
+  EXPECT_NEAR(m.stretch_linf, std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(m.qc_mean, 2.0, 1e-12);
+  EXPECT_NEAR(m.qc_p95, 2.0, 1e-12);
+  // angles 90/45/45 become 90/atan(1/2)/atan(2)
+  const double e = (std::abs(45 - std::atan(0.5) * 180 / std::numbers::pi) +
+                    std::abs(45 - std::atan(2.0) * 180 / std::numbers::pi)) /
+                   3;
+  EXPECT_NEAR(m.angle_error_mean_deg, e, 1e-9);
+  EXPECT_EQ(m.uv_vertices, 3u);
+  EXPECT_EQ(m.uv_inside, 2u);  // (2, 0) is outside the unit square
+  EXPECT_DOUBLE_EQ(m.packing_efficiency, 0.0);
+  EXPECT_NEAR(m.fraction_inside, 2.0 / 3.0, 1e-15);
+  ASSERT_EQ(m.chart_metrics.size(), 1u);
+  EXPECT_NEAR(m.chart_metrics[0].stretch_l2, std::sqrt(1.25), 1e-12);
+  EXPECT_NEAR(m.chart_metrics[0].stretch_linf, std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(m.chart_metrics[0].qc_mean, 2.0, 1e-12);
+  EXPECT_NEAR(m.chart_metrics[0].texel_density, 1024 * std::sqrt(2.0),
+              1e-9);  // sqrt(A2 / A3) = sqrt(1 / 0.5)
+}
+
+TEST(MeasureAtlas, OverlappingPairIsCounted) {
+  const auto a = single_triangle({0, 0}, {1, 0}, {0, 1});
+  const auto b = single_triangle({0.2, 0.2}, {1.2, 0.2}, {0.2, 1.2});
+  const auto m = measure(concat(a, b));
+  EXPECT_EQ(m.charts, 2u);
+  EXPECT_EQ(m.overlapping_pairs, 1u);
+}
+
+TEST(MeasureAtlas, TouchingAlongAnEdgeIsNoOverlap) {
+  const auto a = single_triangle({0, 0}, {1, 0}, {0, 1});
+  const auto b = single_triangle({1, 0}, {1, 1}, {0, 1});
+  const auto m = measure(concat(a, b));
+  EXPECT_EQ(m.charts, 2u);  // separate vertices in 3D: not welded
+  EXPECT_EQ(m.overlapping_pairs, 0u);
+  // touching at a vertex, and a sliver thinner than the tolerance
+  const auto c = single_triangle({1, 1}, {2, 1}, {1, 2});
+  const auto d = single_triangle({0, 1 - 1e-9}, {1, 1 - 1e-9}, {0, 2});
+  EXPECT_EQ(measure(concat(concat(a, c), d)).overlapping_pairs, 0u);
+}
+
+TEST(MeasureAtlas, FlippedTriangleInAChartOfThree) {
+  // three triangles sharing edges; vertex 4's UV is folded back across edge 1-3.
+  UvLayout l;
+  l.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 0.5, 0}};
+  l.triangles = {{0, 1, 2}, {1, 3, 2}, {1, 4, 3}};
+  for (const auto& t : l.triangles)
+    for (auto v : t) l.corner_uv.push_back(v == 4 ? Eigen::Vector2d(0.5, 0.5) : xy(l.positions[v]));
+  const auto m = measure(l);
+  EXPECT_EQ(m.charts, 1u);
+  EXPECT_EQ(m.flipped, 1u);
+  EXPECT_EQ(m.overlapping_pairs, 1u);  // the fold covers triangle (1, 3, 2); it only touches (0, 1, 2)
+  ASSERT_EQ(m.chart_metrics.size(), 1u);
+  EXPECT_EQ(m.chart_metrics[0].flipped, 1u);
+  EXPECT_EQ(m.chart_metrics[0].triangles, 3u);
+}
+
+TEST(MeasureAtlas, ChartsOfTwoSeparatedSquares) {
+  const auto sq = fixtures::grid_plane(2, 2);
+  const auto left =
+      mapped(sq, [](const Eigen::Vector3d& p) { return Eigen::Vector2d(0.4 * p.x(), 0.4 * p.y()); });
+  auto right =
+      mapped(sq, [](const Eigen::Vector3d& p) { return Eigen::Vector2d(0.5 + 0.4 * p.x(), 0.4 * p.y()); });
+  for (auto& p : right.positions) p.x() += 5;  // elsewhere in 3D, else every edge would be a seam
+  const auto m = measure(concat(left, right));
+  EXPECT_EQ(m.charts, 2u);
+  EXPECT_EQ(m.overlapping_pairs, 0u);
+  EXPECT_EQ(m.flipped, 0u);
+  EXPECT_NEAR(m.seam_length, 0.0, 1e-15);  // no shared edges at all: only boundaries
+  // packing: 2 charts of 0.4 x 0.4 inside the unit square
+  EXPECT_NEAR(m.uv_area, 0.32, 1e-12);
+  EXPECT_NEAR(m.packing_efficiency, 0.32, 1e-12);
+  EXPECT_NEAR(m.stretch_l2, 1.0, 1e-12);
+  EXPECT_NEAR(m.texel_density_cv, 0.0, 1e-12);
+  ASSERT_EQ(m.chart_metrics.size(), 2u);
+  EXPECT_NEAR(m.chart_metrics[1].texel_density, 1024 * 0.4, 1e-9);
+  EXPECT_NEAR(m.chart_metrics[0].area_uv, 0.16, 1e-12);
+  // the same two squares at the same 3D place: welded by position, every edge with 2 triangles is a seam
+  // (the 2x2 grid has 4 interior axis edges of length 1/2 and 4 diagonals of length sqrt(2)/2, and its 8
+  // boundary edges become shared by the two copies)
+  const auto stacked = measure(concat(left, mapped(sq, [](const Eigen::Vector3d& p) {
+                                        return Eigen::Vector2d(0.5 + 0.4 * p.x(), 0.4 * p.y());
+                                      })));
+  EXPECT_EQ(stacked.charts, 2u);
+  EXPECT_NEAR(stacked.seam_length, 4 * 0.5 + 4 * std::sqrt(0.5) + 8 * 0.5, 1e-12);
+}
+
+TEST(MeasureAtlas, SquareSplitByAUvSeam) {
+  // 2 x 1 quads over [0,2] x [0,1]: the right quad's UVs are shifted, so the middle edge (length 1) is a
+  // seam.
+  const auto mesh = fixtures::grid_plane(2, 1, 2.0, 1.0);
+  UvLayout l{mesh.positions, mesh.triangles, {}};
+  for (const auto& t : mesh.triangles) {
+    const double cx = (mesh.positions[t[0]].x() + mesh.positions[t[1]].x() + mesh.positions[t[2]].x()) / 3;
+    for (auto v : t) {
+      const auto& p = mesh.positions[v];
+      l.corner_uv.push_back(cx > 1 ? Eigen::Vector2d(0.25 * p.x() + 0.1, 0.25 * p.y())
+                                   : Eigen::Vector2d(0.25 * p.x(), 0.25 * p.y()));
+    }
+  }
+  const auto m = measure(l);
+  EXPECT_EQ(m.charts, 2u);
+  EXPECT_NEAR(m.seam_length, 1.0, 1e-12);
+  EXPECT_NEAR(m.seam_normalized, 1.0 / std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(m.overlapping_pairs, 0u);
+  // the same mesh with continuous UVs: one chart, no seam
+  const auto joined = measure(
+      mapped(mesh, [](const Eigen::Vector3d& p) { return Eigen::Vector2d(0.25 * p.x(), 0.25 * p.y()); }));
+  EXPECT_EQ(joined.charts, 1u);
+  EXPECT_NEAR(joined.seam_length, 0.0, 1e-15);
+  EXPECT_EQ(joined.uv_vertices, 6u);  // welded vertices with one UV each
+}
+
+TEST(MeasureAtlas, PerTriangleChartsOfAGrid) {
+  // every triangle its own chart (duplicated UVs with small offsets): seams are all interior edges.
+  const auto mesh = fixtures::grid_plane(3, 3);
+  UvLayout l{mesh.positions, mesh.triangles, {}};
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (auto v : mesh.triangles[t])
+      l.corner_uv.push_back(0.1 * xy(mesh.positions[v]) + Eigen::Vector2d(0.12 * (t % 6), 0.12 * (t / 6)));
+  const auto m = measure(l);
+  EXPECT_EQ(m.charts, mesh.triangles.size());
+  EXPECT_EQ(m.overlapping_pairs, 0u);
+  // interior edges of a 3x3 grid: 2*3*2 axis edges (length 1/3) + 9 diagonals (length sqrt(2)/3)
+  EXPECT_NEAR(m.seam_length, 12.0 / 3 + 9 * std::sqrt(2.0) / 3, 1e-9);
+}
+
+TEST(MeasureAtlas, DegenerateAndZeroAreaTrianglesAreExcluded) {
+  UvLayout l = single_triangle({0, 0}, {1, 0}, {0, 1});
+  l = concat(l, single_triangle({0.5, 0.5}, {0.5, 0.5}, {0.6, 0.6}));  // zero UV area
+  l.positions.push_back({5, 5, 5});
+  l.triangles.push_back({6, 6, 6});  // zero 3D area
+  for (int k = 0; k < 3; ++k) l.corner_uv.push_back({0.1 * k, 0.2 * k * k});
+  const auto m = measure(l);
+  EXPECT_EQ(m.triangles, 3u);
+  EXPECT_EQ(m.degenerate_uv, 1u);
+  EXPECT_EQ(m.zero_area_3d, 1u);
+  EXPECT_NEAR(m.stretch_l2, 1.0, 1e-12);
+  EXPECT_NEAR(m.sum_a3_included, 0.5, 1e-15);
+}
+
+TEST(MeasureAtlas, RejectsMalformedLayouts) {
+  RunContext run;
+  UvLayout l = single_triangle({0, 0}, {1, 0}, {0, 1});
+  l.corner_uv.pop_back();
+  EXPECT_FALSE(measure_atlas(l, {}, run).has_value());
+  l = single_triangle({0, 0}, {1, 0}, {0, 1});
+  l.triangles[0][2] = 7;
+  EXPECT_EQ(measure_atlas(l, {}, run).error().code, Errc::invalid_argument);
+}
+
+TEST(MeasureAtlas, CancelledRunStops) {
+  RunContext run;
+  run.cancel();
+  const auto mesh = fixtures::grid_plane(200, 200);
+  const auto m = measure_atlas(mapped(mesh, xy), {}, run);
+  ASSERT_FALSE(m.has_value());
+  EXPECT_EQ(m.error().code, Errc::cancelled);
+}
+
+TEST(OverlapSearch, AgreesWithBruteForce) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(0, 1), size(-0.08, 0.08);
+  std::vector<metrics_detail::UvCorners> tris;
+  for (int i = 0; i < 600; ++i) {
+    const Eigen::Vector2d c(pos(rng), pos(rng));
+    tris.push_back({c, c + Eigen::Vector2d(size(rng), size(rng)), c + Eigen::Vector2d(size(rng), size(rng))});
+  }
+  std::uint64_t brute = 0;
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    for (std::size_t j = i + 1; j < tris.size(); ++j)
+      brute += metrics_detail::uv_triangles_overlap(tris[i], tris[j]);
+  ASSERT_GT(brute, 50u);
+  const auto found = metrics_detail::find_overlapping_pairs(tris, {}, nullptr);
+  ASSERT_TRUE(found.has_value());
+  EXPECT_EQ(found->pairs, brute);
+  EXPECT_FALSE(found->truncated);
+}
+
+TEST(OverlapSearch, StackedLayoutIsCappedAsALowerBound) {
+  // 300 copies of one triangle: 300*299/2 overlapping pairs, capped at 1000 tests.
+  std::vector<metrics_detail::UvCorners> tris(
+      300, {Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), Eigen::Vector2d(0, 1)});
+  EXPECT_EQ(metrics_detail::find_overlapping_pairs(tris, {}, nullptr)->pairs, 300u * 299 / 2);
+  metrics_detail::OverlapSearchOptions capped;
+  capped.max_tests = 1000;
+  const auto found = metrics_detail::find_overlapping_pairs(tris, capped, nullptr);
+  EXPECT_TRUE(found->truncated);
+  EXPECT_EQ(found->pairs, 1000u);
+}
+
+TEST(CombineAtlases, WeightsByAreaAndNormalisesEachAtlas) {
+  const auto iso = measure(single_triangle({0, 0}, {1, 0}, {0, 1}));
+  const auto scaled = measure(single_triangle({0, 0}, {0.5, 0}, {0, 0.25}));  // σ ratio 2, inside
+  const std::vector<AtlasMetrics> atlases{iso, scaled};
+  const auto t = combine_atlases(atlases);
+  EXPECT_EQ(t.triangles, 2u);
+  EXPECT_EQ(t.charts, 2u);
+  // equal 3D areas: L2² = (1 + 1.25) / 2; qc mean (1 + 2) / 2
+  EXPECT_NEAR(t.stretch_l2, std::sqrt((1.0 + 1.25) / 2), 1e-12);
+  EXPECT_NEAR(t.stretch_linf, std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(t.qc_mean, 1.5, 1e-12);
+  EXPECT_NEAR(t.qc_p95, 2.0, 2 * AtlasMetrics::kQcBinWidth * 2.0);
+  // packing: the unweighted mean of the atlases' efficiencies
+  EXPECT_NEAR(t.packing_efficiency, (0.5 + 0.0625) / 2, 1e-12);
+  EXPECT_NEAR(t.uv_area, 0.5625, 1e-12);
+  EXPECT_TRUE(t.chart_metrics.empty());
+}
+
+TEST(MetricsJson, HasExactlyTheContractKeys) {
+  auto m = measure(single_triangle({0, 0}, {1, 0}, {0, 1}));
+  const std::set<std::string> expected{"triangles",
+                                       "charts",
+                                       "flipped",
+                                       "overlapping_pairs",
+                                       "degenerate_uv",
+                                       "zero_area_3d",
+                                       "stretch_l2",
+                                       "stretch_linf",
+                                       "qc_mean",
+                                       "qc_p95",
+                                       "qc_max",
+                                       "angle_error_mean_deg",
+                                       "area_distortion",
+                                       "area_fraction_outside",
+                                       "uv_area",
+                                       "area_3d",
+                                       "packing_efficiency",
+                                       "fraction_inside",
+                                       "seam_length",
+                                       "seam_normalized",
+                                       "texels_per_unit",
+                                       "texel_density_cv",
+                                       "charts_detail"};
+  auto j = to_json(m);
+  std::set<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.insert(k);
+  EXPECT_EQ(keys, expected);
+  ASSERT_EQ(j["charts_detail"].size(), 1u);
+  EXPECT_EQ(j["charts_detail"][0].size(), 8u);
+  EXPECT_EQ(j["charts_detail"][0]["triangles"], 1);
+  m.chart_metrics.clear();
+  m.qc_max = INFINITY;
+  j = to_json(m);
+  EXPECT_FALSE(j.contains("charts_detail"));
+  EXPECT_TRUE(j["qc_max"].is_null());
+  EXPECT_EQ(j["triangles"], 1);
+}
+
+}  // namespace
+}  // namespace unfold

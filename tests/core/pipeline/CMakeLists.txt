@@ -1,0 +1,1 @@
+unfold_add_test(unfold_pipeline_test job_options_test.cpp pipeline_test.cpp)

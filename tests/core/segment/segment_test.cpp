@@ -1,0 +1,231 @@
+#include "segment/segment.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "core/segment/atlas_checks.h"
+#include "io/scene.h"
+#include "support/corpus.h"
+#include "support/fixtures.h"
+
+namespace unfold {
+namespace {
+
+using segtest::build;
+using segtest::expect_valid_atlas;
+using segtest::segment_ok;
+
+struct Named {
+  std::string name;
+  TriangleMesh mesh;
+};
+
+std::vector<Named> sweep() {
+  return {{"grid_plane", fixtures::grid_plane(12, 9)},
+          {"cylinder_patch", fixtures::cylinder_patch(16, 4, 1.0, 3.0, 2.0)},
+          {"cube", fixtures::cube(4)},
+          {"uv_sphere", fixtures::uv_sphere(12, 24)},
+          {"torus", fixtures::torus(24, 12)},
+          {"hemisphere", fixtures::hemisphere(8, 24)}};
+}
+
+SegmentOptions unlimited() {  // the disc rule alone has to cut the charts
+  SegmentOptions options;
+  options.max_normal_deviation = 180.0;
+  options.hard_angle = 180.0;
+  return options;
+}
+
+TEST(Segment, FixturesGiveDiscCharts) {
+  for (const auto& [name, mesh] : sweep()) {
+    SCOPED_TRACE(name);
+    const Topology topo = build(mesh);
+    const Atlas atlas = segment_ok(topo);
+    expect_valid_atlas(topo, atlas);
+    segtest::expect_hard_edges_are_seams(topo, atlas, SegmentOptions{}.hard_angle);
+  }
+}
+
+TEST(Segment, HardEdgesStaySeams) {
+  SegmentOptions options;
+  options.hard_angle = 12.0;  // between the dihedral angles of these meshes' edge families
+  options.max_normal_deviation = 180.0;
+  for (const TriangleMesh& mesh :
+       {fixtures::torus(48, 24), fixtures::torus(16, 8), fixtures::uv_sphere(24, 20),
+        fixtures::hemisphere(12, 40), segtest::tangle(12, 150, 5)}) {
+    const Topology topo = build(mesh);
+    const Atlas atlas = segment_ok(topo, options);
+    expect_valid_atlas(topo, atlas);
+    segtest::expect_hard_edges_are_seams(topo, atlas, options.hard_angle);
+  }
+}
+
+TEST(Segment, DiscRuleAloneCutsClosedSurfaces) {
+  for (const auto& [name, mesh] : sweep()) {
+    SCOPED_TRACE(name);
+    const Topology topo = build(mesh);
+    const Atlas atlas = segment_ok(topo, unlimited());
+    expect_valid_atlas(topo, atlas);
+    if (name == "cube" || name == "uv_sphere" || name == "torus") {
+      EXPECT_GE(atlas.charts.size(), 2u);
+    }
+  }
+}
+
+TEST(Segment, FlatGridIsOneChart) {
+  const Topology topo = build(fixtures::grid_plane(20, 7));
+  const Atlas atlas = segment_ok(topo);
+  ASSERT_EQ(atlas.charts.size(), 1u);
+  EXPECT_EQ(atlas.charts[0].size(), topo.faces.size());
+}
+
+TEST(Segment, CubeGivesItsSixSides) {
+  const Topology topo = build(fixtures::cube(4));
+  SegmentOptions options;
+  options.hard_angle = 60.0;
+  const Atlas atlas = segment_ok(topo, options);
+  expect_valid_atlas(topo, atlas);
+  ASSERT_EQ(atlas.charts.size(), 6u);
+  for (const auto& chart : atlas.charts) {
+    EXPECT_EQ(chart.size(), 32u);
+    for (FaceIndex f : chart) EXPECT_NEAR((topo.normals[f] - topo.normals[chart[0]]).norm(), 0.0, 1e-12);
+  }
+}
+
+TEST(Segment, NormalDeviationLimitsCharts) {
+  const Topology topo = build(fixtures::uv_sphere(24, 48));
+  SegmentOptions tight;
+  tight.max_normal_deviation = 20.0;
+  const Atlas narrow = segment_ok(topo, tight);
+  const Atlas wide = segment_ok(topo);
+  expect_valid_atlas(topo, narrow);
+  EXPECT_GT(narrow.charts.size(), wide.charts.size());
+  // A face joins only within the limit of the running mean; the final mean drifts, but not by the whole cone.
+  for (const auto& chart : narrow.charts) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (FaceIndex f : chart) mean += topo.areas[f] * topo.normals[f];
+    mean.normalize();
+    for (FaceIndex f : chart)
+      EXPECT_GT(topo.normals[f].dot(mean), std::cos(2 * 20.0 * std::numbers::pi / 180.0));
+  }
+}
+
+TEST(Segment, DegenerateFacesAreInNoChart) {
+  TriangleMesh mesh = fixtures::grid_plane(4, 4);
+  mesh.triangles.push_back({0, 1, 2});  // collinear: vertices 0, 1, 2 lie on y = 0
+  mesh.triangles.push_back({3, 3, 7});
+  const Topology topo = build(mesh);
+  ASSERT_EQ(topo.repairs.degenerate_faces, 2u);
+  expect_valid_atlas(topo, segment_ok(topo));
+}
+
+TEST(Segment, TanglesStillGiveDiscs) {
+  for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+    SCOPED_TRACE(seed);
+    const Topology topo = build(segtest::tangle(8 + seed, 20 + 10 * seed, seed));
+    expect_valid_atlas(topo, segment_ok(topo, unlimited()));
+  }
+}
+
+TEST(Segment, PinchedVerticesAreEnteredOnce) {
+  // Two grid vertices moved onto one position: a non-manifold vertex that links cannot see.
+  TriangleMesh mesh = fixtures::grid_plane(6, 6);
+  mesh.positions[8] = mesh.positions[40];
+  mesh.positions[10] = mesh.positions[38];
+  const Topology topo = build(mesh);
+  ASSERT_EQ(topo.positions.size(), 47u);
+  const Atlas atlas = segment_ok(topo, unlimited());
+  expect_valid_atlas(topo, atlas);
+}
+
+TEST(Segment, SmallChartsAreAbsorbed) {
+  // A spike: the fan around one lifted grid vertex tilts 60-70 degrees, beyond max_normal_deviation, so
+  // growing leaves it (and the slit the disc rule needs around it) as small charts; absorption folds them
+  // back.
+  TriangleMesh mesh = fixtures::grid_plane(6, 6);
+  mesh.positions[3 * 7 + 3].z() = 0.3;
+  const Topology topo = build(mesh);
+  SegmentOptions keep;
+  keep.small_chart_faces = 0;
+  const Atlas before = segment_ok(topo, keep);
+  const Atlas after = segment_ok(topo);
+  expect_valid_atlas(topo, before);
+  expect_valid_atlas(topo, after);
+  auto smallest = [](const Atlas& atlas) {
+    std::size_t n = SIZE_MAX;
+    for (const auto& chart : atlas.charts) n = std::min(n, chart.size());
+    return n;
+  };
+  EXPECT_GE(before.charts.size(), 2u);
+  EXPECT_LT(after.charts.size(), before.charts.size());
+  EXPECT_GE(smallest(after), 8u);
+}
+
+TEST(Segment, IsDeterministic) {
+  for (const TriangleMesh& mesh : {fixtures::torus(30, 14), segtest::tangle(20, 300, 7)}) {
+    const Topology topo = build(mesh);
+    EXPECT_EQ(segment_ok(topo).charts, segment_ok(topo).charts);
+    EXPECT_EQ(segment_ok(topo, unlimited()).charts, segment_ok(topo, unlimited()).charts);
+  }
+}
+
+TEST(Segment, RejectsBadOptionsAndHonoursCancellation) {
+  const Topology topo = build(fixtures::grid_plane(3, 3));
+  RunContext run;
+  SegmentOptions bad;
+  bad.max_normal_deviation = 0.0;
+  auto out = segment(topo, bad, run);
+  ASSERT_FALSE(out);
+  EXPECT_EQ(out.error().code, Errc::invalid_argument);
+  bad = {};
+  bad.hard_angle = std::nan("");
+  EXPECT_FALSE(segment(topo, bad, run));
+  const Topology big = build(fixtures::grid_plane(200, 200));
+  run.cancel();
+  auto cancelled = segment(big, {}, run);
+  ASSERT_FALSE(cancelled);
+  EXPECT_EQ(cancelled.error().code, Errc::cancelled);
+}
+
+TEST(Segment, EmptyTopologyHasNoCharts) {
+  const Topology topo = build(TriangleMesh{});
+  EXPECT_TRUE(segment_ok(topo).charts.empty());
+}
+
+// Corpus meshes with awkward topology; skipped while the file or the reader is unavailable.
+class SegmentCorpus : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SegmentCorpus, ChartsAreDiscs) {
+  UNFOLD_REQUIRE_CORPUS_FILE(GetParam());
+  const auto bytes = corpus::read(GetParam());
+  auto scene = read_scene(bytes, ReadOptions{});
+  if (!scene) GTEST_SKIP() << "read_scene failed: " << scene.error().message;
+  ASSERT_FALSE(scene->primitives.empty());
+  for (const auto& primitive : scene->primitives) {
+    RunContext run;
+    auto topo = build_topology(primitive.mesh_data, run);
+    ASSERT_TRUE(topo) << topo.error().message;
+    const Atlas atlas = segment_ok(*topo);
+    expect_valid_atlas(*topo, atlas);
+    segtest::expect_hard_edges_are_seams(*topo, atlas, SegmentOptions{}.hard_angle);
+    std::size_t faces = 0;
+    for (const auto& chart : atlas.charts) faces += chart.size();
+    EXPECT_EQ(faces, topo->faces.size() - topo->repairs.degenerate_faces);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Synthetic, SegmentCorpus,
+                         ::testing::Values("synthetic/genus3_triple_torus.glb", "synthetic/torus_genus1.glb",
+                                           "synthetic/sphere_genus0.glb", "synthetic/moebius_strip.glb",
+                                           "synthetic/nonmanifold_edges.glb",
+                                           "synthetic/nonmanifold_vertex_cones.glb",
+                                           "synthetic/inconsistent_winding.glb",
+                                           "synthetic/degenerate_and_duplicates.glb",
+                                           "synthetic/disc_with_holes.glb", "synthetic/unindexed_soup.glb",
+                                           "synthetic/thin_cylinder.glb", "scans/spot.glb"));
+
+}  // namespace
+}  // namespace unfold

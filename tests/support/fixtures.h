@@ -1,0 +1,27 @@
+#pragma once
+//! Procedural meshes for tests: small, exact, and with known answers.
+
+#include "mesh/mesh.h"
+
+namespace unfold::fixtures {
+
+//! n x m quads in the z = 0 plane over [0, w] x [0, h], each split into two triangles (CCW seen from +z).
+TriangleMesh grid_plane(int n, int m, double w = 1.0, double h = 1.0);
+
+//! A patch of a cylinder of radius r: `angle` radians around the z axis, height h, n x m quads.
+//! Developable: it unrolls isometrically to a (angle * r) x h rectangle.
+TriangleMesh cylinder_patch(int n, int m, double r, double angle, double h);
+
+//! The unit cube [-1,1]^3 with each face an n x n grid; vertices shared between faces (welded).
+TriangleMesh cube(int n = 1);
+
+//! A closed UV sphere of radius r with `rings` latitude bands and `segments` longitude segments.
+TriangleMesh uv_sphere(int rings, int segments, double r = 1.0);
+
+//! A closed torus (major radius R, minor r) with n x m quads.
+TriangleMesh torus(int n, int m, double R = 1.0, double r = 0.35);
+
+//! The upper hemisphere (z >= 0) of a unit sphere, `rings` bands from pole to equator: an open disc.
+TriangleMesh hemisphere(int rings, int segments);
+
+}  // namespace unfold::fixtures
