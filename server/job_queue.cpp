@@ -1,0 +1,211 @@
+#include "job_queue.h"
+
+#include <algorithm>
+#include <iterator>
+
+#include "pipeline/pipeline.h"
+
+namespace unfold::server {
+namespace {
+
+//! Overall progress from a pipeline stage (unfold::kStages, in order) and its fraction; -1 for any other
+//! name (sub-stages that core modules report on their own), which the status does not show.
+double overall_progress(std::string_view stage, double fraction) {
+  fraction = std::clamp(fraction, 0.0, 1.0);
+  const auto it = std::find(std::begin(kStages), std::end(kStages), stage);
+  if (it == std::end(kStages)) return -1.0;
+  const double index = static_cast<double>(it - std::begin(kStages));
+  return (index + fraction) / static_cast<double>(std::size(kStages));
+}
+
+Error cancelled_error() { return Error{Errc::cancelled, "the job was cancelled", {}}; }
+
+}  // namespace
+
+std::string_view job_state_name(JobState state) {
+  switch (state) {
+    case JobState::queued:
+      return "queued";
+    case JobState::running:
+      return "running";
+    case JobState::succeeded:
+      return "succeeded";
+    case JobState::failed:
+      return "failed";
+    case JobState::cancelled:
+      return "cancelled";
+  }
+  return "failed";
+}
+
+bool is_finished(JobState state) {
+  return state == JobState::succeeded || state == JobState::failed || state == JobState::cancelled;
+}
+
+JobQueue::JobQueue(const Options& options, Observer observer)
+    : observer_(std::move(observer)), capacity_(options.capacity) {
+  const int count = std::max(1, options.workers);
+  workers_.reserve(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) workers_.emplace_back([this] { worker_loop(); });
+}
+
+JobQueue::~JobQueue() { shutdown(); }
+
+std::optional<JobStatus> JobQueue::submit(const std::string& id, Work work, JobStatus::Time created_at) {
+  JobStatus snapshot;
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_ || pending_.size() >= capacity_ || jobs_.contains(id)) return std::nullopt;
+    Job job;
+    job.status.id = id;
+    job.status.created_at = created_at;
+    job.work = std::move(work);
+    snapshot = job.status;
+    jobs_.emplace(id, std::move(job));
+    pending_.push_back(id);
+  }
+  wake_.notify_one();
+  return snapshot;
+}
+
+std::optional<JobStatus> JobQueue::status(const std::string& id) const {
+  std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(id);
+  if (it == jobs_.end()) return std::nullopt;
+  return it->second.status;
+}
+
+std::optional<JobStatus> JobQueue::cancel(const std::string& id) {
+  JobStatus snapshot;
+  bool changed = false;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end()) return std::nullopt;
+    Job& job = it->second;
+    job.cancel->store(true);
+    if (job.status.state == JobState::queued) {
+      pending_.erase(std::remove(pending_.begin(), pending_.end(), id), pending_.end());
+      job.status.state = JobState::cancelled;
+      job.status.error = cancelled_error();
+      job.status.finished_at = std::chrono::system_clock::now();
+      job.work = nullptr;
+      changed = true;
+    }
+    snapshot = job.status;
+  }
+  if (changed) notify(snapshot);
+  return snapshot;
+}
+
+void JobQueue::shutdown() {
+  std::vector<JobStatus> cancelled;
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_ && workers_.empty()) return;
+    stopping_ = true;
+    for (const std::string& id : pending_) {
+      Job& job = jobs_.at(id);
+      job.status.state = JobState::cancelled;
+      job.status.error = cancelled_error();
+      job.status.finished_at = std::chrono::system_clock::now();
+      job.work = nullptr;
+      cancelled.push_back(job.status);
+    }
+    pending_.clear();
+    for (auto& [id, job] : jobs_) job.cancel->store(true);
+  }
+  wake_.notify_all();
+  for (const JobStatus& status : cancelled) notify(status);
+  for (std::thread& worker : workers_)
+    if (worker.joinable()) worker.join();
+  std::lock_guard lock(mutex_);
+  workers_.clear();
+}
+
+std::size_t JobQueue::queued_count() const {
+  std::lock_guard lock(mutex_);
+  return pending_.size();
+}
+
+void JobQueue::worker_loop() {
+  for (;;) {
+    std::string id;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [this] { return stopping_ || !pending_.empty(); });
+      if (pending_.empty()) return;  // stopping, and nothing left (shutdown cancels what was pending)
+      id = pending_.front();
+      pending_.pop_front();
+    }
+    run_one(id);
+  }
+}
+
+void JobQueue::run_one(const std::string& id) {
+  Work work;
+  std::shared_ptr<std::atomic<bool>> cancel;
+  JobStatus snapshot;
+  {
+    std::lock_guard lock(mutex_);
+    Job& job = jobs_.at(id);
+    job.status.state = JobState::running;
+    job.status.started_at = std::chrono::system_clock::now();
+    work = std::move(job.work);
+    job.work = nullptr;
+    cancel = job.cancel;
+    snapshot = job.status;
+  }
+  notify(snapshot);
+  RunContext run(cancel,
+                 [this, id](std::string_view stage, double fraction) { report(id, stage, fraction); });
+  Status outcome = run.check();
+  if (outcome) {
+    try {
+      outcome = work ? work(run) : Status(fail(Errc::internal, "the job has no work"));
+    } catch (const std::exception& e) {
+      outcome = fail(Errc::internal, std::string("the job threw: ") + e.what());
+    } catch (...) {
+      outcome = fail(Errc::internal, "the job threw an unknown exception");
+    }
+  }
+  finish(id, outcome);
+}
+
+void JobQueue::report(const std::string& id, std::string_view stage, double fraction) {
+  std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(id);
+  if (it == jobs_.end()) return;
+  JobStatus& status = it->second.status;
+  const double overall = overall_progress(stage, fraction);
+  if (overall < 0.0) return;
+  status.stage = std::string(stage);
+  status.progress = std::max(status.progress, overall);
+}
+
+void JobQueue::finish(const std::string& id, const Status& outcome) {
+  JobStatus snapshot;
+  {
+    std::lock_guard lock(mutex_);
+    Job& job = jobs_.at(id);
+    job.status.finished_at = std::chrono::system_clock::now();
+    if (outcome) {
+      job.status.state = JobState::succeeded;
+      job.status.progress = 1.0;
+    } else if (outcome.error().code == Errc::cancelled || job.cancel->load()) {
+      job.status.state = JobState::cancelled;
+      job.status.error = cancelled_error();
+    } else {
+      job.status.state = JobState::failed;
+      job.status.error = outcome.error();
+    }
+    snapshot = job.status;
+  }
+  notify(snapshot);
+}
+
+void JobQueue::notify(const JobStatus& status) const {
+  if (observer_) observer_(status);
+}
+
+}  // namespace unfold::server

@@ -1,0 +1,100 @@
+#pragma once
+//! A bounded queue of jobs and the one fixed pool of worker threads that runs them, one job per worker.
+//! The queue knows nothing of HTTP or storage: a job is an id plus a unit of work that receives a RunContext
+//! whose cancel flag the queue shares, and every state change is reported to an observer (the store).
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/result.h"
+#include "common/run_context.h"
+
+namespace unfold::server {
+
+enum class JobState { queued, running, succeeded, failed, cancelled };
+
+std::string_view job_state_name(JobState state);
+bool is_finished(JobState state);
+
+//! A snapshot of one job, as GET /v1/jobs/{id} reports it.
+struct JobStatus {
+  using Time = std::chrono::system_clock::time_point;
+  std::string id;
+  JobState state = JobState::queued;
+  std::string stage;           //!< the pipeline stage last reported; empty before the job starts
+  double progress = 0.0;       //!< overall, in [0, 1]; 1 once succeeded
+  std::optional<Error> error;  //!< set when failed or cancelled
+  Time created_at{};
+  std::optional<Time> started_at;
+  std::optional<Time> finished_at;
+};
+
+class JobQueue {
+ public:
+  //! The work of one job; it polls run.check() and reports progress through run.progress(). Its error
+  //! fails the job (cancelled errors, or any error after a cancel request, cancel it).
+  using Work = std::function<Status(RunContext& run)>;
+  //! Called (from the thread that made the change, outside the queue's lock) after every state change.
+  using Observer = std::function<void(const JobStatus& status)>;
+
+  struct Options {
+    int workers = 1;            //!< threads in the pool, fixed for the queue's lifetime
+    std::size_t capacity = 64;  //!< jobs that may wait for a worker; submit() refuses more
+  };
+
+  JobQueue(const Options& options, Observer observer);
+  ~JobQueue();  //!< shutdown()
+  JobQueue(const JobQueue&) = delete;
+  JobQueue& operator=(const JobQueue&) = delete;
+
+  //! Enqueues a new job in state queued, created at `created_at`; nullopt when the queue is full, shut
+  //! down, or already has that id (nothing is kept then).
+  std::optional<JobStatus> submit(const std::string& id, Work work,
+                                  JobStatus::Time created_at = std::chrono::system_clock::now());
+
+  std::optional<JobStatus> status(const std::string& id) const;
+
+  //! Cancels a queued job at once, or asks a running one to stop at its next check (it stays running until
+  //! then). A finished job is left as it is. Returns the status after the request; nullopt for an unknown id.
+  std::optional<JobStatus> cancel(const std::string& id);
+
+  //! Refuses new jobs, cancels the queued ones, asks the running ones to stop, and joins the workers.
+  void shutdown();
+
+  std::size_t queued_count() const;
+
+ private:
+  struct Job {
+    JobStatus status;
+    Work work;
+    std::shared_ptr<std::atomic<bool>> cancel = std::make_shared<std::atomic<bool>>(false);
+  };
+
+  void worker_loop();
+  void run_one(const std::string& id);
+  void report(const std::string& id, std::string_view stage, double fraction);
+  void finish(const std::string& id, const Status& outcome);
+  void notify(const JobStatus& status) const;
+
+  Observer observer_;
+  std::size_t capacity_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::string> pending_;
+  std::map<std::string, Job> jobs_;
+  bool stopping_ = false;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace unfold::server

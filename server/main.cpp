@@ -1,0 +1,75 @@
+//! unfold-server: the HTTP service. Flags in config.h (--help); SIGINT/SIGTERM stop it cleanly (exit 0).
+
+#include <pthread.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "config.h"
+#include "pipeline/pipeline.h"
+#include "server.h"
+
+int main(int argc, char** argv) {
+  using namespace unfold::server;
+  std::vector<std::string_view> args(argv + 1, argv + argc);
+  auto command_line = parse_command_line(args);
+  if (!command_line) {
+    std::cerr << "unfold-server: " << command_line.error().message << "\n";
+    return 2;
+  }
+  if (command_line->help) {
+    std::cout << usage();
+    return 0;
+  }
+  const ServerConfig& config = command_line->config;
+
+  // Block the stop signals in every thread; the main thread waits for them with sigwait (no handler, no
+  // global state). A shell starts background commands with SIGINT ignored, and POSIX leaves it unspecified
+  // whether sigwait sees an ignored signal: restore the default disposition first.
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  auto server = Server::create(config, unfold::run_job);
+  if (!server) {
+    std::cerr << "unfold-server: " << server.error().message << "\n";
+    return 1;
+  }
+  auto port = (*server)->bind();
+  if (!port) {
+    std::cerr << "unfold-server: " << port.error().message << "\n";
+    return 1;
+  }
+  std::cout << "listening on http://" << config.host << ":" << *port << std::endl;
+
+  std::atomic<bool> listener_done{false};
+  std::atomic<bool> listener_failed{false};
+  std::thread listener([&] {
+    if (!(*server)->run()) {
+      std::cerr << "unfold-server: the listener stopped unexpectedly\n";
+      listener_failed = true;
+    }
+    listener_done = true;
+    kill(getpid(), SIGTERM);  // wake the main thread if the listener ended on its own
+  });
+  int received = 0;
+  sigwait(&stop_signals, &received);
+  // stop() only takes effect once the listener runs; a signal right after startup must not be lost.
+  while (!listener_done) {
+    (*server)->stop();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  listener.join();
+  (*server)->shutdown();
+  return listener_failed ? 1 : 0;
+}

@@ -1,0 +1,122 @@
+// The bounded queue and its worker pool, without HTTP.
+#include "server/job_queue.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <mutex>
+#include <vector>
+
+#include "harness.h"
+
+namespace unfold::server {
+namespace {
+
+using test::eventually;
+
+//! Work that waits for `release` (or a cancel) and then succeeds.
+JobQueue::Work gated(std::atomic<bool>& release, std::atomic<int>& runs) {
+  return [&release, &runs](RunContext& run) -> Status {
+    ++runs;
+    while (!release.load()) {
+      UNFOLD_RETURN_IF_ERROR(run.check());
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return {};
+  };
+}
+
+bool in_state(const JobQueue& queue, const std::string& id, JobState state) {
+  return eventually([&] { return queue.status(id) && queue.status(id)->state == state; });
+}
+
+TEST(JobQueue, RunsJobsAndReportsEachTransitionInOrder) {
+  std::mutex mutex;
+  std::vector<JobState> seen;
+  JobQueue queue({2, 4}, [&](const JobStatus& status) {
+    std::lock_guard lock(mutex);
+    seen.push_back(status.state);
+  });
+  auto submitted = queue.submit("a", [](RunContext& run) -> Status {
+    run.progress("pack", 1.0);
+    return {};
+  });
+  ASSERT_TRUE(submitted);
+  EXPECT_EQ(submitted->state, JobState::queued);
+  ASSERT_TRUE(in_state(queue, "a", JobState::succeeded));
+  const auto status = *queue.status("a");
+  EXPECT_EQ(status.progress, 1.0);
+  EXPECT_EQ(status.stage, "pack");
+  ASSERT_TRUE(status.started_at && status.finished_at);
+  EXPECT_LE(status.created_at, *status.started_at);
+  EXPECT_LE(*status.started_at, *status.finished_at);
+  EXPECT_FALSE(status.error);
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(mutex);
+    return seen.size() == 2;
+  }));
+  EXPECT_EQ(seen, (std::vector<JobState>{JobState::running, JobState::succeeded}));
+  EXPECT_FALSE(queue.submit("a", [](RunContext&) -> Status { return {}; }));  // ids are unique
+}
+
+TEST(JobQueue, ErrorsFailTheJobAndExceptionsAreCaught) {
+  JobQueue queue({1, 4}, nullptr);
+  queue.submit("bad", [](RunContext&) -> Status { return fail(Errc::unprocessable, "no triangles"); });
+  queue.submit("throws", [](RunContext&) -> Status { throw std::runtime_error("x"); });
+  ASSERT_TRUE(in_state(queue, "bad", JobState::failed));
+  EXPECT_EQ(queue.status("bad")->error->code, Errc::unprocessable);
+  ASSERT_TRUE(in_state(queue, "throws", JobState::failed));
+  EXPECT_EQ(queue.status("throws")->error->code, Errc::internal);
+}
+
+TEST(JobQueue, CapacityCountsOnlyWaitingJobs) {
+  std::atomic<bool> release{false};
+  std::atomic<int> runs{0};
+  JobQueue queue({1, 2}, nullptr);
+  ASSERT_TRUE(queue.submit("r", gated(release, runs)));
+  ASSERT_TRUE(in_state(queue, "r", JobState::running));
+  EXPECT_TRUE(queue.submit("q1", gated(release, runs)));
+  EXPECT_TRUE(queue.submit("q2", gated(release, runs)));
+  EXPECT_FALSE(queue.submit("q3", gated(release, runs)));
+  EXPECT_FALSE(queue.status("q3"));  // a refused job is not kept
+  EXPECT_EQ(queue.queued_count(), 2u);
+  release = true;
+  ASSERT_TRUE(in_state(queue, "q2", JobState::succeeded));
+  EXPECT_EQ(runs.load(), 3);
+}
+
+TEST(JobQueue, CancelStopsQueuedAtOnceAndRunningAtItsNextCheck) {
+  std::atomic<bool> release{false};
+  std::atomic<int> runs{0};
+  JobQueue queue({1, 4}, nullptr);
+  queue.submit("r", gated(release, runs));
+  ASSERT_TRUE(in_state(queue, "r", JobState::running));
+  queue.submit("q", gated(release, runs));
+  const auto queued = queue.cancel("q");
+  ASSERT_TRUE(queued);
+  EXPECT_EQ(queued->state, JobState::cancelled);
+  EXPECT_EQ(queued->error->code, Errc::cancelled);
+  queue.cancel("r");
+  ASSERT_TRUE(in_state(queue, "r", JobState::cancelled));
+  EXPECT_EQ(runs.load(), 1);
+  EXPECT_FALSE(queue.cancel("unknown"));
+  EXPECT_EQ(queue.cancel("r")->state, JobState::cancelled);  // idempotent
+}
+
+TEST(JobQueue, ShutdownCancelsEverythingAndRefusesNewJobs) {
+  std::atomic<bool> release{false};
+  std::atomic<int> runs{0};
+  std::atomic<int> cancelled{0};
+  JobQueue queue({1, 4}, [&](const JobStatus& status) { cancelled += status.state == JobState::cancelled; });
+  queue.submit("r", gated(release, runs));
+  ASSERT_TRUE(in_state(queue, "r", JobState::running));
+  queue.submit("q", gated(release, runs));
+  queue.shutdown();  // returns only once the running job stopped
+  EXPECT_EQ(queue.status("r")->state, JobState::cancelled);
+  EXPECT_EQ(queue.status("q")->state, JobState::cancelled);
+  EXPECT_EQ(cancelled.load(), 2);
+  EXPECT_FALSE(queue.submit("late", gated(release, runs)));
+}
+
+}  // namespace
+}  // namespace unfold::server
