@@ -21,3 +21,6 @@ foreach(dir core/common core/mesh core/io core/segment core/param core/pack core
   endif()
 endforeach()
 
+# Benchmarks: built with the tests, run by hand (scripts/bench.sh), never by ctest.
+add_executable(unfold-bench bench/stage_bench.cpp)
+target_link_libraries(unfold-bench PRIVATE unfold::client unfold_warnings)

@@ -1,0 +1,101 @@
+// `unfold submit` against a real unfold-server: results byte-identical to `unfold local` and across worker
+// counts; failures exit non-zero with one line on stderr.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "support/corpus.h"
+#include "support/server_process.h"
+
+namespace unfold {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string stderr_text;
+};
+
+// Runs the client with the given arguments, capturing stderr.
+Outcome run_cli(const std::string& args) {
+  const fs::path err = fs::temp_directory_path() / ("unfold_cli_err_" + std::to_string(::getpid()));
+  const std::string command = std::string("'") + UNFOLD_CLI + "' " + args + " --quiet 2>'" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  Outcome outcome;
+  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto bytes = corpus::read_file(err);
+  outcome.stderr_text.assign(bytes.begin(), bytes.end());
+  fs::remove(err);
+  return outcome;
+}
+
+class SubmitTest : public testing::Test {
+ protected:
+  fs::path scratch_ = fs::temp_directory_path() / ("unfold_submit_" + std::to_string(::getpid()));
+  void SetUp() override { fs::create_directories(scratch_); }
+  void TearDown() override { fs::remove_all(scratch_); }
+
+  // The result of `unfold submit` through a server with `workers` workers.
+  std::vector<std::uint8_t> submit(const std::string& rel, int workers) {
+    testing_support::LocalServer server(UNFOLD_SERVER, (scratch_ / ("data" + std::to_string(workers))).string(),
+                                        {"--workers", std::to_string(workers)});
+    EXPECT_TRUE(server.started());
+    const fs::path out = scratch_ / ("submit" + std::to_string(workers) + ".glb");
+    const auto outcome = run_cli("submit '" + (*corpus::root() / rel).string() + "' -o '" + out.string() +
+                                 "' --server " + server.url());
+    EXPECT_EQ(outcome.exit_code, 0) << outcome.stderr_text;
+    return corpus::read_file(out);
+  }
+
+  std::vector<std::uint8_t> local(const std::string& rel) {
+    const fs::path out = scratch_ / "local.glb";
+    const auto outcome = run_cli("local '" + (*corpus::root() / rel).string() + "' -o '" + out.string() + "'");
+    EXPECT_EQ(outcome.exit_code, 0) << outcome.stderr_text;
+    return corpus::read_file(out);
+  }
+};
+
+TEST_F(SubmitTest, ServerResultEqualsLocalResultWhateverTheWorkers) {
+  for (const std::string rel : {"assets/Duck.glb", "draco/CesiumMan_draco.glb"}) {
+    if (!corpus::root() || !fs::exists(*corpus::root() / rel)) GTEST_SKIP() << rel << " not found";
+    const auto expected = local(rel);
+    ASSERT_FALSE(expected.empty());
+    EXPECT_EQ(submit(rel, 1), expected) << rel;
+    EXPECT_EQ(submit(rel, 2), expected) << rel;
+  }
+}
+
+TEST_F(SubmitTest, GarbageFailsWithOneLine) {
+  const fs::path garbage = scratch_ / "garbage.glb";
+  std::ofstream(garbage) << "this is not a mesh";
+  testing_support::LocalServer server(UNFOLD_SERVER, (scratch_ / "data").string());
+  ASSERT_TRUE(server.started());
+  for (const std::string& args : {"submit '" + garbage.string() + "' -o '" + (scratch_ / "x.glb").string() +
+                                      "' --server " + server.url(),
+                                  "local '" + garbage.string() + "' -o '" + (scratch_ / "y.glb").string() + "'"}) {
+    const auto outcome = run_cli(args);
+    EXPECT_EQ(outcome.exit_code, 1) << args;
+    ASSERT_FALSE(outcome.stderr_text.empty()) << args;
+    EXPECT_EQ(std::count(outcome.stderr_text.begin(), outcome.stderr_text.end(), '\n'), 1) << outcome.stderr_text;
+    EXPECT_EQ(outcome.stderr_text.rfind("unfold: ", 0), 0u) << outcome.stderr_text;
+  }
+  EXPECT_FALSE(fs::exists(scratch_ / "x.glb"));
+}
+
+TEST_F(SubmitTest, UnreachableServerFailsWithOneLine) {
+  if (!corpus::root()) GTEST_SKIP() << "no corpus";
+  // Port 9 (discard) on loopback: nothing listens there in a test sandbox.
+  const auto outcome = run_cli("submit '" + (*corpus::root() / "assets/Duck.glb").string() + "' -o '" +
+                               (scratch_ / "z.glb").string() + "' --server http://127.0.0.1:9");
+  EXPECT_EQ(outcome.exit_code, 1);
+  EXPECT_NE(outcome.stderr_text.find("cannot reach"), std::string::npos) << outcome.stderr_text;
+}
+
+}  // namespace
+}  // namespace unfold
