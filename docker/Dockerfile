@@ -1,0 +1,21 @@
+# Multi-stage image: build on Debian bookworm with the same scripts the README and CI use, run on bookworm-slim.
+FROM debian:bookworm AS build
+WORKDIR /src
+COPY . .
+RUN bash scripts/install-deps.sh && bash scripts/build.sh -DUNFOLD_BUILD_TESTS=OFF
+
+FROM debian:bookworm-slim
+RUN apt-get update -qq \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+      libcpp-httplib0.11 libdraco7 libtinygltf2d libcholmod3 libopenblas0-serial libssl3 zlib1g libbrotli1 curl ca-certificates \
+ && rm -rf /var/lib/apt/lists/* \
+ && useradd --system --create-home --home-dir /var/lib/unfold unfold
+COPY --from=build /src/build/server/unfold-server /src/build/client/unfold /usr/local/bin/
+USER unfold
+WORKDIR /var/lib/unfold
+# CHOLMOD may start OpenMP threads inside large factorizations; the server's workers are the parallelism.
+ENV OMP_NUM_THREADS=1
+EXPOSE 8080
+HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
+  CMD curl -fsS http://127.0.0.1:8080/healthz || exit 1
+ENTRYPOINT ["unfold-server", "--host", "0.0.0.0", "--port", "8080", "--data-dir", "/var/lib/unfold/data"]
