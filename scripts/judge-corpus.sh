@@ -14,8 +14,8 @@ for file in "$@"; do
   if ! build/client/unfold local "$file" -o "$out/$name.glb" --metrics "$out/$name.json" --quiet ${UNFOLD_ARGS:-}; then
     echo "$name: FAILED"; continue
   fi
-  uv=$(node -e "const m=require('./$out/$name.json');console.log(m.primitives[0].uv_set)")
-  ours=$(node -e "const s=require('./$out/$name.json').summary;console.log('ours: charts='+s.charts+' L2='+s.stretch_l2.toFixed(4)+' qc='+s.qc_mean.toFixed(4)+' pack='+s.packing_efficiency.toFixed(4)+' t='+s.timings.total.toFixed(2)+'s')")
+  uv=$(node -e "const m=require(require('path').resolve('$out/$name.json'));console.log(m.primitives[0].uv_set)")
+  ours=$(node -e "const s=require(require('path').resolve('$out/$name.json')).summary;console.log('ours: charts='+s.charts+' L2='+s.stretch_l2.toFixed(4)+' qc='+s.qc_mean.toFixed(4)+' pack='+s.packing_efficiency.toFixed(4)+' t='+s.timings.total.toFixed(2)+'s')")
   theirs=$(node "$judge" "$out/$name.glb" --uv "$uv" --original "$file" --quiet 2>&1 | tail -1)
   printf '%-28s uv%s %s | %s\n' "$name" "$uv" "$theirs" "$ours"
 done

@@ -25,12 +25,17 @@ bool valid_indices(std::span<const Triangle> triangles, std::size_t positions, s
   return true;
 }
 
-//! L2 stretch of the chart alone, normalised so that Σ|A2| = ΣA3 over its included triangles.
-double chart_stretch_l2(std::span<const Eigen::Vector3d> positions, std::span<const Triangle> triangles,
-                        std::span<const Eigen::Vector2d> uv, const std::vector<GateTriangle>& tris,
-                        double sum_a3) {
+struct ChartDistortion {
+  double stretch_l2 = 1, qc_mean = 1;
+};
+
+//! L2 stretch of the chart alone, normalised so that Σ|A2| = ΣA3 over its included triangles, and the
+//! area-weighted mean quasi-conformal ratio (scale-free).
+ChartDistortion chart_distortion(std::span<const Eigen::Vector3d> positions, std::span<const Triangle> triangles,
+                                 std::span<const Eigen::Vector2d> uv, const std::vector<GateTriangle>& tris,
+                                 double sum_a3) {
   const double zero3 = metrics_detail::kRelZero * sum_a3;
-  double incl_a3 = 0, incl_a2 = 0, l2 = 0;
+  double incl_a3 = 0, incl_a2 = 0, l2 = 0, qc = 0;
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     const auto& g = tris[t];
     if (g.degenerate || g.a3 == 0 || g.a3 <= zero3) continue;
@@ -41,9 +46,10 @@ double chart_stretch_l2(std::span<const Eigen::Vector3d> positions, std::span<co
     incl_a3 += g.a3;
     incl_a2 += std::abs(g.a2);
     l2 += 0.5 * (d.big + d.small) * g.a3;
+    if (d.small > 0) qc += std::sqrt(d.big / d.small) * g.a3;
   }
-  if (!(incl_a3 > 0 && incl_a2 > 0)) return 1.0;
-  return std::sqrt(incl_a2 / incl_a3 * l2 / incl_a3);
+  if (!(incl_a3 > 0 && incl_a2 > 0)) return {};
+  return {std::sqrt(incl_a2 / incl_a3 * l2 / incl_a3), qc / incl_a3};
 }
 
 }  // namespace
@@ -90,7 +96,9 @@ ChartGate check_chart(std::span<const Eigen::Vector3d> positions, std::span<cons
   search.max_tests = ~std::uint64_t{0};
   const auto found = metrics_detail::find_overlapping_pairs(solid, search, nullptr);
   gate.self_overlap = found && found->pairs > 0;
-  gate.stretch_l2 = chart_stretch_l2(positions, triangles, uv, tris, sum_a3);
+  const ChartDistortion distortion = chart_distortion(positions, triangles, uv, tris, sum_a3);
+  gate.stretch_l2 = distortion.stretch_l2;
+  gate.qc_mean = distortion.qc_mean;
   return gate;
 }
 

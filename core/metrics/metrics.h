@@ -78,6 +78,7 @@ struct ChartGate {
   std::uint64_t degenerate = 0;    //!< UV triangles with (near) zero area
   bool self_overlap = false;       //!< two triangles of the chart overlap in UV
   double stretch_l2 = 1;
+  double qc_mean = 1;              //!< area-weighted mean quasi-conformal ratio (angle distortion)
   bool passed() const { return flipped == 0 && degenerate == 0 && !self_overlap; }
 };
 

@@ -16,6 +16,9 @@ namespace {
 //! Charts whose L2 stretch exceeds this are split: LSCM stays conformal but grows area distortion on
 //! strongly curved charts, and smaller charts bring it back down.
 constexpr double kMaxChartStretch = 1.25;
+//! Charts whose mean angle distortion exceeds this are split: on coarse curved meshes the curvature sits
+//! in few vertices and even a conformal map cannot keep the triangles' angles.
+constexpr double kMaxChartQc = 1.2;
 
 struct FlatChart {
   Chart chart;
@@ -40,7 +43,7 @@ std::uint64_t* gate_failure(const Chart& chart, const Result<ChartUv>& uv, GateR
   const ChartGate gate = check_chart(chart.positions, chart.triangles, uv->uv);
   if (gate.flipped > 0 || gate.degenerate > 0) return &report.split_flipped;
   if (gate.self_overlap) return &report.split_overlap;
-  if (gate.stretch_l2 > kMaxChartStretch) return &report.split_stretch;
+  if (gate.stretch_l2 > kMaxChartStretch || gate.qc_mean > kMaxChartQc) return &report.split_stretch;
   return nullptr;
 }
 

@@ -22,7 +22,7 @@ struct GateReport {
   std::uint64_t charts_final = 0;      //!< charts in the output
   std::uint64_t split_flipped = 0;     //!< charts split because their unfolding had flipped or zero-area triangles
   std::uint64_t split_overlap = 0;     //!< ... because it overlapped itself
-  std::uint64_t split_stretch = 0;     //!< ... because its L2 stretch exceeded the bound
+  std::uint64_t split_stretch = 0;     //!< ... because its L2 stretch or mean angle distortion exceeded the bound
   std::uint64_t split_failed = 0;      //!< ... because the method returned an error
 };
 

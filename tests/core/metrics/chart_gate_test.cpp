@@ -31,6 +31,18 @@ TEST(ChartGate, CleanChartPasses) {
   EXPECT_NEAR(g.stretch_l2, 1.0, 1e-12);
 }
 
+TEST(ChartGate, AngleDistortionIsTheSingularValueRatio) {
+  // u stretched by 2: every triangle's Jacobian has singular values 2 and 1, so qc = 2 exactly, and a
+  // uniform scale on top changes nothing (qc is scale-free)
+  const auto mesh = fixtures::grid_plane(6, 6);
+  auto uv = identity_uv(mesh);
+  for (auto& p : uv) p = Eigen::Vector2d(2.0 * p.x(), p.y()) * 0.7;
+  const auto g = gate(mesh, uv);
+  EXPECT_TRUE(g.passed());
+  EXPECT_NEAR(g.qc_mean, 2.0, 1e-12);
+  EXPECT_NEAR(gate(mesh, identity_uv(mesh)).qc_mean, 1.0, 1e-12);
+}
+
 TEST(ChartGate, MirroredChartHasNoFlips) {
   // a whole chart with clockwise UVs is consistently oriented: the majority decides
   const auto mesh = fixtures::grid_plane(4, 4);
