@@ -3,6 +3,7 @@
 #include <string>
 
 #include <Eigen/CholmodSupport>
+#include <omp.h>
 
 namespace unfold {
 
@@ -29,6 +30,10 @@ Status SparseSpdSolver::factor(const Eigen::SparseMatrix<double>& lower) {
   if (lower.rows() != lower.cols()) return fail(Errc::internal, "sparse solver: matrix is not square");
   if (lower.rows() == 0) return fail(Errc::internal, "sparse solver: empty matrix");
   cholmod_common& common = impl_->llt.cholmod();
+  // One thread per job: the server's workers are the parallelism, and CHOLMOD's OpenMP threads on top of
+  // them only oversubscribe the cores (1M-triangle torus: unfold 7.7 s with them, 6.0 s without). The
+  // setting is the calling thread's own OpenMP state, not a process-wide one.
+  omp_set_num_threads(1);
   try {
     impl_->llt.analyzePattern(lower);
     if (common.status < CHOLMOD_OK)
