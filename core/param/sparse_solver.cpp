@@ -31,9 +31,11 @@ Status SparseSpdSolver::factor(const Eigen::SparseMatrix<double>& lower) {
   if (lower.rows() == 0) return fail(Errc::internal, "sparse solver: empty matrix");
   cholmod_common& common = impl_->llt.cholmod();
   // One thread per job: the server's workers are the parallelism, and CHOLMOD's OpenMP threads on top of
-  // them only oversubscribe the cores (1M-triangle torus: unfold 7.7 s with them, 6.0 s without). The
-  // setting is the calling thread's own OpenMP state, not a process-wide one.
+  // them only oversubscribe the cores (1M-triangle torus: unfold 7.7 s with them, 6.0 s without).
+  // CHOLMOD asks for a fixed num_threads in some regions, which only zero active levels overrides; both
+  // calls set the same value for every job, so no job's setting can differ from another's.
   omp_set_num_threads(1);
+  omp_set_max_active_levels(0);
   try {
     impl_->llt.analyzePattern(lower);
     if (common.status < CHOLMOD_OK)
