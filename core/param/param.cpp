@@ -10,14 +10,31 @@ std::string_view method_name(const MethodOptions& options) {
       [](const auto& o) -> std::string_view {
         using T = std::decay_t<decltype(o)>;
         if constexpr (std::is_same_v<T, LscmOptions>) return "lscm";
+        if constexpr (std::is_same_v<T, TutteOptions>) return "tutte";
+        if constexpr (std::is_same_v<T, FloaterOptions>) return "floater";
+        if constexpr (std::is_same_v<T, HarmonicOptions>) return "harmonic";
+        if constexpr (std::is_same_v<T, ScpOptions>) return "scp";
+        if constexpr (std::is_same_v<T, ArapOptions>) return "arap";
+        if constexpr (std::is_same_v<T, SlimOptions>) return "slim";
       },
       options);
 }
 
 Result<MethodOptions> method_from_name(std::string_view name) {
   if (name == "lscm") return MethodOptions{LscmOptions{}};
+  if (name == "tutte") return MethodOptions{TutteOptions{}};
+  if (name == "floater") return MethodOptions{FloaterOptions{}};
+  if (name == "harmonic") return MethodOptions{HarmonicOptions{}};
+  if (name == "scp") return MethodOptions{ScpOptions{}};
+  if (name == "arap") return MethodOptions{ArapOptions{}};
+  if (name == "slim") return MethodOptions{SlimOptions{}};
   return fail(Errc::invalid_argument, "unknown parameterization method '" + std::string(name) +
-                                          "' (known: lscm)");
+                                          "' (known: lscm, tutte, floater, harmonic, scp, arap, slim)");
+}
+
+bool fixes_boundary(const MethodOptions& options) {
+  return std::holds_alternative<TutteOptions>(options) || std::holds_alternative<FloaterOptions>(options) ||
+         std::holds_alternative<HarmonicOptions>(options);
 }
 
 Result<ChartUv> parameterize(const Chart& chart, const MethodOptions& options, RunContext& run) {
@@ -25,6 +42,12 @@ Result<ChartUv> parameterize(const Chart& chart, const MethodOptions& options, R
       [&](const auto& o) -> Result<ChartUv> {
         using T = std::decay_t<decltype(o)>;
         if constexpr (std::is_same_v<T, LscmOptions>) return lscm(chart, o, run);
+        if constexpr (std::is_same_v<T, TutteOptions>) return tutte(chart, o, run);
+        if constexpr (std::is_same_v<T, FloaterOptions>) return floater(chart, o, run);
+        if constexpr (std::is_same_v<T, HarmonicOptions>) return harmonic(chart, o, run);
+        if constexpr (std::is_same_v<T, ScpOptions>) return scp(chart, o, run);
+        if constexpr (std::is_same_v<T, ArapOptions>) return arap(chart, o, run);
+        if constexpr (std::is_same_v<T, SlimOptions>) return slim(chart, o, run);
       },
       options);
 }

@@ -37,13 +37,16 @@ class StageTimer {
   std::chrono::steady_clock::time_point start_;
 };
 
-// Flattens one chart and says why it must be split, or nothing when it passes the gate.
-std::uint64_t* gate_failure(const Chart& chart, const Result<ChartUv>& uv, GateReport& report) {
+// Says why a flattened chart must be split, or nothing when it passes the gate. Methods with a fixed convex
+// boundary trade distortion for their flip-free guarantee: only flips and overlaps count against them.
+std::uint64_t* gate_failure(const Chart& chart, const Result<ChartUv>& uv, const MethodOptions& method,
+                            GateReport& report) {
   if (!uv) return &report.split_failed;
   const ChartGate gate = check_chart(chart.positions, chart.triangles, uv->uv);
   if (gate.flipped > 0 || gate.degenerate > 0) return &report.split_flipped;
   if (gate.self_overlap) return &report.split_overlap;
-  if (gate.stretch_l2 > kMaxChartStretch || gate.qc_mean > kMaxChartQc) return &report.split_stretch;
+  const bool distorted = gate.stretch_l2 > kMaxChartStretch || gate.qc_mean > kMaxChartQc;
+  if (distorted && !fixes_boundary(method)) return &report.split_stretch;
   return nullptr;
 }
 
@@ -64,7 +67,7 @@ Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas at
     Result<ChartUv> uv = parameterize(chart, method, run);
     if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout))
       return std::unexpected(uv.error());
-    std::uint64_t* failure = gate_failure(chart, uv, report);
+    std::uint64_t* failure = gate_failure(chart, uv, method, report);
     if (failure && faces.size() > 1) {
       ++*failure;
       auto parts = split_chart(topology, faces, run);

@@ -1,7 +1,9 @@
 #include "pipeline/job_options.h"
 
 #include <charconv>
+#include <optional>
 #include <string_view>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +36,49 @@ Status parse_method(const json& value, JobOptions& options) {
   return {};
 }
 
+//! The options that only some methods take, held until every key is read (keys arrive sorted, so "boundary"
+//! comes before "method").
+struct MethodSpecific {
+  std::optional<BoundaryShape> boundary;
+};
+
+Status parse_boundary(const json& value, MethodSpecific& specific) {
+  if (value == "circle") specific.boundary = BoundaryShape::circle;
+  else if (value == "square") specific.boundary = BoundaryShape::square;
+  else return bad_option("boundary", "\"circle\" or \"square\"", value);
+  return {};
+}
+
+template <class T>
+constexpr bool kHasBoundary = std::is_same_v<T, TutteOptions> || std::is_same_v<T, FloaterOptions> ||
+                              std::is_same_v<T, HarmonicOptions>;
+
+//! The method's boundary shape, or nullopt for methods without a fixed boundary.
+std::optional<BoundaryShape> boundary_of(const MethodOptions& method) {
+  return std::visit(
+      [](const auto& o) -> std::optional<BoundaryShape> {
+        if constexpr (kHasBoundary<std::decay_t<decltype(o)>>) return o.boundary;
+        else return std::nullopt;
+      },
+      method);
+}
+
+Status apply_method_specific(const MethodSpecific& specific, JobOptions& options) {
+  if (!specific.boundary) return {};
+  return std::visit(
+      [&](auto& o) -> Status {
+        if constexpr (kHasBoundary<std::decay_t<decltype(o)>>) {
+          o.boundary = *specific.boundary;
+          return {};
+        } else {
+          return fail(Errc::invalid_argument,
+                      "option 'boundary' applies to the methods tutte, floater and harmonic, not " +
+                          std::string(method_name(options.method)));
+        }
+      },
+      options.method);
+}
+
 Status parse_uv_set(const json& value, JobOptions& options) {
   if (value.is_string() && value.get<std::string>() == "auto") {
     options.output.uv_set = -1;
@@ -52,8 +97,9 @@ Status parse_format(const json& value, JobOptions& options) {
   return {};
 }
 
-Status parse_key(const std::string& key, const json& value, JobOptions& options) {
+Status parse_key(const std::string& key, const json& value, JobOptions& options, MethodSpecific& specific) {
   if (key == "method") return parse_method(value, options);
+  if (key == "boundary") return parse_boundary(value, specific);
   if (key == "uv_set") return parse_uv_set(value, options);
   if (key == "format") return parse_format(value, options);
   if (key == "resolution") {
@@ -69,7 +115,7 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options)
     return {};
   }
   return fail(Errc::invalid_argument,
-              "unknown option '" + key + "' (known: method, resolution, padding, uv_set, format)");
+              "unknown option '" + key + "' (known: method, boundary, resolution, padding, uv_set, format)");
 }
 
 // A query/flag string as the JSON value its key takes: integers for the numeric keys, else the string.
@@ -87,7 +133,10 @@ json typed_value(const std::string& key, const std::string& text) {
 Result<JobOptions> parse_job_options(const json& object) {
   if (!object.is_object()) return fail(Errc::invalid_argument, "options must be a JSON object");
   JobOptions options;
-  for (const auto& [key, value] : object.items()) UNFOLD_RETURN_IF_ERROR(parse_key(key, value, options));
+  MethodSpecific specific;
+  for (const auto& [key, value] : object.items())
+    UNFOLD_RETURN_IF_ERROR(parse_key(key, value, options, specific));
+  UNFOLD_RETURN_IF_ERROR(apply_method_specific(specific, options));
   if (options.pack.resolution <= 2 * options.pack.padding + 2)
     return fail(Errc::invalid_argument, "option 'padding' leaves no room at this 'resolution'");
   return options;
@@ -101,13 +150,16 @@ Result<JobOptions> parse_job_options(const std::map<std::string, std::string>& p
 
 json to_json(const JobOptions& options) {
   json uv_set = options.output.uv_set < 0 ? json("auto") : json(options.output.uv_set);
-  return {
+  json out = {
       {"method", std::string(method_name(options.method))},
       {"resolution", options.pack.resolution},
       {"padding", options.pack.padding},
       {"uv_set", uv_set},
       {"format", options.output.container == OutputContainer::glb ? "glb" : "gltf"},
   };
+  if (const auto boundary = boundary_of(options.method))
+    out["boundary"] = *boundary == BoundaryShape::square ? "square" : "circle";
+  return out;
 }
 
 }  // namespace unfold

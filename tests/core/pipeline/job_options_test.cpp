@@ -50,5 +50,57 @@ TEST(JobOptions, CanonicalJsonRoundTrips) {
   EXPECT_EQ(to_json(*again), to_json(*options));
 }
 
+TEST(JobOptions, EveryMethodByName) {
+  for (const char* name : {"lscm", "tutte", "floater", "harmonic", "scp"}) {
+    auto options = parse_job_options(std::map<std::string, std::string>{{"method", name}});
+    ASSERT_TRUE(options) << name << ": " << options.error().message;
+    EXPECT_EQ(method_name(options->method), name);
+  }
+}
+
+TEST(JobOptions, BoundaryAppliesToFixedBoundaryMethods) {
+  // "boundary" sorts before "method": it must still reach the method's options.
+  auto tutte = parse_job_options(std::map<std::string, std::string>{{"method", "tutte"}, {"boundary", "square"}});
+  ASSERT_TRUE(tutte) << tutte.error().message;
+  EXPECT_EQ(std::get<TutteOptions>(tutte->method).boundary, BoundaryShape::square);
+  auto floater = parse_job_options(nlohmann::json{{"boundary", "circle"}, {"method", "floater"}});
+  ASSERT_TRUE(floater) << floater.error().message;
+  EXPECT_EQ(std::get<FloaterOptions>(floater->method).boundary, BoundaryShape::circle);
+  auto harmonic = parse_job_options(nlohmann::json{{"boundary", "square"}, {"method", "harmonic"}});
+  ASSERT_TRUE(harmonic) << harmonic.error().message;
+  EXPECT_EQ(std::get<HarmonicOptions>(harmonic->method).boundary, BoundaryShape::square);
+}
+
+TEST(JobOptions, BoundaryIsRejectedElsewhere) {
+  for (const auto& pairs : {std::map<std::string, std::string>{{"method", "lscm"}, {"boundary", "circle"}},
+                            std::map<std::string, std::string>{{"boundary", "square"}},  // default method lscm
+                            std::map<std::string, std::string>{{"method", "scp"}, {"boundary", "circle"}},
+                            std::map<std::string, std::string>{{"method", "tutte"}, {"boundary", "disk"}}}) {
+    auto options = parse_job_options(pairs);
+    ASSERT_FALSE(options);
+    EXPECT_EQ(options.error().code, Errc::invalid_argument);
+    EXPECT_NE(options.error().message.find("boundary"), std::string::npos) << options.error().message;
+  }
+}
+
+TEST(JobOptions, CanonicalJsonHasBoundaryOnlyWhereItApplies) {
+  auto tutte = parse_job_options(std::map<std::string, std::string>{{"method", "tutte"}});
+  ASSERT_TRUE(tutte);
+  EXPECT_EQ(to_json(*tutte).at("boundary"), "circle");  // the default, filled in
+  auto square = parse_job_options(std::map<std::string, std::string>{{"method", "harmonic"}, {"boundary", "square"}});
+  ASSERT_TRUE(square);
+  EXPECT_EQ(to_json(*square).at("boundary"), "square");
+  auto again = parse_job_options(to_json(*square));
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(to_json(*again), to_json(*square));
+  for (const char* name : {"lscm", "scp"}) {
+    auto options = parse_job_options(std::map<std::string, std::string>{{"method", name}});
+    ASSERT_TRUE(options);
+    EXPECT_FALSE(to_json(*options).contains("boundary")) << name;
+    auto round = parse_job_options(to_json(*options));
+    ASSERT_TRUE(round) << round.error().message;
+  }
+}
+
 }  // namespace
 }  // namespace unfold
