@@ -1,7 +1,7 @@
 # unfold::proto — the API contract (OpenAPI + JSON Schemas), compiled into the binaries that serve and test it.
 # configure_file re-runs when a document changes, so the embedded copy never goes stale.
 set(UNFOLD_PROTO_DOCS openapi.json schemas/options.schema.json schemas/job_status.schema.json
-    schemas/metrics.schema.json schemas/error.schema.json)
+    schemas/metrics.schema.json schemas/error.schema.json schemas/job_list.schema.json)
 set(UNFOLD_PROTO_ENTRIES "")
 foreach(doc IN LISTS UNFOLD_PROTO_DOCS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${doc})

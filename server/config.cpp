@@ -1,10 +1,20 @@
 #include "config.h"
 
+#include <cctype>
 #include <charconv>
+#include <cstdlib>
+#include <fstream>
 #include <thread>
 
 namespace unfold::server {
 namespace {
+
+//! The flags that take a value, in --help order; each is also read from UNFOLD_<FLAG>.
+constexpr std::string_view kValueFlags[] = {
+    "--host",        "--port",         "--workers",          "--data-dir",
+    "--max-body-mb", "--queue-size",   "--max-triangles",    "--job-timeout-s",
+    "--max-uploads", "--result-ttl-s", "--shutdown-grace-s", "--api-keys-file",
+    "--tls-cert",    "--tls-key",      "--cors-origin",      "--redis"};
 
 Result<long long> parse_integer(std::string_view flag, std::string_view text, long long lo, long long hi) {
   long long value = 0;
@@ -18,43 +28,98 @@ Result<long long> parse_integer(std::string_view flag, std::string_view text, lo
   return value;
 }
 
+//! Sets `target` from an integer flag value in [lo, hi].
+template <typename T>
+Status set_integer(T& target, std::string_view flag, std::string_view value, long long lo, long long hi) {
+  auto parsed = parse_integer(flag, value, lo, hi);
+  if (!parsed) return std::unexpected(parsed.error());
+  target = static_cast<T>(*parsed);
+  return {};
+}
+
+Status set_text(std::string& target, std::string_view flag, std::string_view value) {
+  if (value.empty()) return fail(Errc::invalid_argument, std::string(flag) + " must not be empty");
+  target = std::string(value);
+  return {};
+}
+
+Status set_path(std::filesystem::path& target, std::string_view flag, std::string_view value) {
+  if (value.empty()) return fail(Errc::invalid_argument, std::string(flag) + " must not be empty");
+  target = std::filesystem::path(value);
+  return {};
+}
+
 Status apply_flag(ServerConfig& config, std::string_view flag, std::string_view value) {
-  if (flag == "--host") {
-    if (value.empty()) return fail(Errc::invalid_argument, "--host must not be empty");
-    config.host = std::string(value);
-  } else if (flag == "--port") {
-    auto port = parse_integer(flag, value, 0, 65535);
-    if (!port) return std::unexpected(port.error());
-    config.port = static_cast<int>(*port);
-  } else if (flag == "--workers") {
-    auto workers = parse_integer(flag, value, 0, 1024);
-    if (!workers) return std::unexpected(workers.error());
-    config.workers = static_cast<int>(*workers);
-  } else if (flag == "--data-dir") {
-    if (value.empty()) return fail(Errc::invalid_argument, "--data-dir must not be empty");
-    config.data_dir = std::filesystem::path(value);
-  } else if (flag == "--max-body-mb") {
-    auto mb = parse_integer(flag, value, 1, 1 << 20);
-    if (!mb) return std::unexpected(mb.error());
-    config.max_body_bytes = static_cast<std::size_t>(*mb) << 20;
-  } else if (flag == "--queue-size") {
-    auto size = parse_integer(flag, value, 1, 1 << 20);
-    if (!size) return std::unexpected(size.error());
-    config.queue_size = static_cast<std::size_t>(*size);
-  } else {
-    return fail(Errc::invalid_argument, "unknown flag " + std::string(flag) + " (see --help)");
+  constexpr long long kDay = 24LL * 3600;
+  if (flag == "--host") return set_text(config.host, flag, value);
+  if (flag == "--port") return set_integer(config.port, flag, value, 0, 65535);
+  if (flag == "--workers") return set_integer(config.workers, flag, value, 0, 1024);
+  if (flag == "--data-dir") return set_path(config.data_dir, flag, value);
+  if (flag == "--max-body-mb") {
+    std::size_t mb = 0;
+    UNFOLD_RETURN_IF_ERROR(set_integer(mb, flag, value, 1, 1 << 20));
+    config.max_body_bytes = mb << 20;
+    return {};
+  }
+  if (flag == "--queue-size") return set_integer(config.queue_size, flag, value, 1, 1 << 20);
+  if (flag == "--max-triangles") return set_integer(config.max_triangles, flag, value, 1, 1LL << 40);
+  if (flag == "--job-timeout-s") return set_integer(config.job_timeout_s, flag, value, 0, 7 * kDay);
+  if (flag == "--max-uploads") return set_integer(config.max_uploads, flag, value, 1, 1 << 16);
+  if (flag == "--result-ttl-s") return set_integer(config.result_ttl_s, flag, value, 0, 3650 * kDay);
+  if (flag == "--shutdown-grace-s") return set_integer(config.shutdown_grace_s, flag, value, 0, 3600);
+  if (flag == "--api-keys-file") return set_path(config.api_keys_file, flag, value);
+  if (flag == "--tls-cert") return set_path(config.tls_cert, flag, value);
+  if (flag == "--tls-key") return set_path(config.tls_key, flag, value);
+  if (flag == "--cors-origin") return set_text(config.cors_origin, flag, value);
+  if (flag == "--redis") return set_text(config.redis_url, flag, value);
+  return fail(Errc::invalid_argument, "unknown flag " + std::string(flag) + " (see --help)");
+}
+
+//! --max-body-mb -> UNFOLD_MAX_BODY_MB
+std::string environment_name(std::string_view flag) {
+  std::string name = "UNFOLD_";
+  for (const char c : flag.substr(2)) name += c == '-' ? '_' : static_cast<char>(std::toupper(c));
+  return name;
+}
+
+std::string trim(std::string_view text) {
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) return {};
+  const auto last = text.find_last_not_of(" \t\r\n");
+  return std::string(text.substr(first, last - first + 1));
+}
+
+Status apply_environment(CommandLine& out, const Environment& env) {
+  for (const std::string_view flag : kValueFlags) {
+    const std::string name = environment_name(flag);
+    const auto value = env(name);
+    if (!value) continue;
+    if (Status applied = apply_flag(out.config, flag, *value); !applied)
+      return fail(Errc::invalid_argument, name + ": " + applied.error().message);
+  }
+  if (const auto value = env("UNFOLD_QUIET"); value && !value->empty() && *value != "0")
+    out.config.log_requests = false;
+  if (const auto keys = env("UNFOLD_API_KEYS")) {
+    std::string_view rest = *keys;
+    while (!rest.empty()) {
+      const auto comma = rest.find(',');
+      std::string key = trim(rest.substr(0, comma));
+      rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
+      if (!key.empty()) out.config.api_keys.push_back(std::move(key));
+    }
   }
   return {};
 }
 
-}  // namespace
-
-Result<CommandLine> parse_command_line(std::span<const std::string_view> args) {
-  CommandLine out;
+Status apply_arguments(CommandLine& out, std::span<const std::string_view> args) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string_view flag = args[i];
     if (flag == "--help" || flag == "-h") {
       out.help = true;
+      continue;
+    }
+    if (flag == "--quiet") {
+      out.config.log_requests = false;
       continue;
     }
     std::string_view value;
@@ -68,7 +133,43 @@ Result<CommandLine> parse_command_line(std::span<const std::string_view> args) {
     }
     UNFOLD_RETURN_IF_ERROR(apply_flag(out.config, flag, value));
   }
+  return {};
+}
+
+}  // namespace
+
+Result<CommandLine> parse_command_line(std::span<const std::string_view> args) {
+  return parse_command_line(args, [](std::string_view) { return std::optional<std::string>(); });
+}
+
+Result<CommandLine> parse_command_line(std::span<const std::string_view> args, const Environment& env) {
+  CommandLine out;
+  UNFOLD_RETURN_IF_ERROR(apply_environment(out, env));
+  UNFOLD_RETURN_IF_ERROR(apply_arguments(out, args));
+  if (out.config.tls_cert.empty() != out.config.tls_key.empty())
+    return fail(Errc::invalid_argument, "--tls-cert and --tls-key must be given together");
   return out;
+}
+
+Environment process_environment() {
+  return [](std::string_view name) -> std::optional<std::string> {
+    const char* value = std::getenv(std::string(name).c_str());
+    if (!value) return std::nullopt;
+    return std::string(value);
+  };
+}
+
+Result<std::vector<std::string>> read_api_keys(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) return fail(Errc::invalid_argument, "--api-keys-file: cannot open " + file.string());
+  std::vector<std::string> keys;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::string key = trim(line);
+    if (!key.empty() && key[0] != '#') keys.push_back(std::move(key));
+  }
+  if (keys.empty()) return fail(Errc::invalid_argument, "--api-keys-file: " + file.string() + " has no keys");
+  return keys;
 }
 
 std::string usage() {
@@ -77,18 +178,50 @@ std::string usage() {
          "Serves the Unfold HTTP API (proto/openapi.json): POST /v1/jobs with a GLB, glTF or Draco body,\n"
          "then poll GET /v1/jobs/{id} and fetch /result and /metrics.\n"
          "\n"
-         "  --host H          address to bind (default 127.0.0.1)\n"
-         "  --port P          TCP port, 0..65535; 0 picks a free port (default 8080). Once bound the server\n"
-         "                    prints one line 'listening on http://HOST:PORT' to stdout.\n"
-         "  --workers N       job worker threads, one job each; 0 = hardware concurrency (default 0)\n"
-         "  --data-dir DIR    where each job gets a folder <id>/ with input.bin, options.json, status.json,\n"
-         "                    result.glb (or result.gltf) and metrics.json (default ./unfold-data)\n"
-         "  --max-body-mb M   largest accepted request body in MiB; larger bodies get 413 (default 256)\n"
-         "  --queue-size Q    jobs that may wait for a worker; more get 503 with Retry-After (default 64)\n"
-         "  --help, -h        print this text and exit\n"
+         "  --host H              address to bind (default 127.0.0.1)\n"
+         "  --port P              TCP port, 0..65535; 0 picks a free port (default 8080). Once bound the\n"
+         "                        server prints one line 'listening on http://HOST:PORT' to stdout.\n"
+         "  --workers N           job worker threads, one job each; 0 = hardware concurrency (default 0)\n"
+         "  --data-dir DIR        where each job gets a folder <id>/ with input.bin, options.json,\n"
+         "                        request.json, status.json, result.glb (or result.gltf) and metrics.json\n"
+         "                        (default ./unfold-data). On startup every job folder is reloaded:\n"
+         "                        finished jobs are served again, queued and interrupted ones run again.\n"
+         "  --max-body-mb M       largest accepted request body in MiB; larger bodies get 413 (default 256)\n"
+         "  --queue-size Q        jobs that may wait for a worker; more get 503 with Retry-After (default "
+         "64)\n"
+         "  --max-triangles T     most triangles a job may have (default 5000000). GLB/glTF bodies are\n"
+         "                        checked at POST from the accessor counts they declare (422 too_large);\n"
+         "                        raw Draco bodies are decoded by the worker, and the job fails with\n"
+         "                        error code too_large before any segmentation.\n"
+         "  --job-timeout-s S     running time budget of one job; past it the job fails with error code\n"
+         "                        timeout; 0 = no budget (default 600)\n"
+         "  --max-uploads U       request bodies received at the same time; more get 503 with Retry-After\n"
+         "                        (code too_many_uploads; default 16)\n"
+         "  --result-ttl-s S      finished jobs older than S seconds are deleted, at startup and by a\n"
+         "                        periodic sweep; 0 = keep forever (default 0)\n"
+         "  --shutdown-grace-s S  on SIGTERM/SIGINT: stop accepting, let running jobs finish for up to S\n"
+         "                        seconds, then stop them and keep them (and the queued ones) as queued on\n"
+         "                        disk so that a restart runs them; exit 0 (default 30)\n"
+         "  --api-keys-file F     API keys, one a line ('#' lines skipped). With keys (from this file or\n"
+         "                        UNFOLD_API_KEYS=k1,k2), every endpoint but /healthz and /readyz needs\n"
+         "                        'Authorization: Bearer KEY', else 401 (code unauthorized)\n"
+         "  --tls-cert F          PEM certificate; with --tls-key the server speaks HTTPS only\n"
+         "  --tls-key F           PEM private key of --tls-cert\n"
+         "  --cors-origin O       answer CORS (Access-Control-Allow-Origin: O, preflight OPTIONS 204);\n"
+         "                        off unless given\n"
+         "  --redis URL           a shared Redis job store: NOT SUPPORTED YET; the server refuses to start\n"
+         "  --quiet               no per-request log lines on stderr (they are JSON objects, one a line:\n"
+         "                        time, level, request_id, method, path, status, duration_ms)\n"
+         "  --help, -h            print this text and exit\n"
          "\n"
-         "Flags also accept the --flag=value form. SIGINT or SIGTERM stops the listener, cancels queued and\n"
-         "running jobs, and exits 0.\n";
+         "Every flag can also come from the environment as UNFOLD_<FLAG> (--max-body-mb: "
+         "UNFOLD_MAX_BODY_MB,\n"
+         "--quiet: UNFOLD_QUIET=1); a flag on the command line wins over its variable. Flags also accept "
+         "the\n"
+         "--flag=value form. Endpoints besides /v1/jobs...: GET /healthz (alive), GET /readyz (503 while\n"
+         "loading the data dir, shutting down or with a full queue), GET /metrics (Prometheus text),\n"
+         "GET /v1/jobs (listing: state, limit, offset). Every answer carries X-Request-Id (the client's,\n"
+         "or a generated one).\n";
 }
 
 int effective_workers(const ServerConfig& config) {

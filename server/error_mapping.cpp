@@ -36,6 +36,14 @@ int http_status(ApiErrc code) {
       return 405;
     case ApiErrc::bad_request:
       return 400;
+    case ApiErrc::unauthorized:
+      return 401;
+    case ApiErrc::too_many_uploads:
+      return 503;
+    case ApiErrc::unavailable:
+      return 503;
+    case ApiErrc::too_many_triangles:
+      return 422;
   }
   return 500;
 }
@@ -52,6 +60,14 @@ std::string_view api_errc_name(ApiErrc code) {
       return "method_not_allowed";
     case ApiErrc::bad_request:
       return "bad_request";
+    case ApiErrc::unauthorized:
+      return "unauthorized";
+    case ApiErrc::too_many_uploads:
+      return "too_many_uploads";
+    case ApiErrc::unavailable:
+      return "unavailable";
+    case ApiErrc::too_many_triangles:
+      return "too_large";
   }
   return "internal";
 }

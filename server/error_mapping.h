@@ -17,6 +17,10 @@ enum class ApiErrc {
   queue_full,          //!< the bounded queue has no room; retry later
   method_not_allowed,  //!< a known path with the wrong method
   bad_request,         //!< an HTTP-level problem (unreadable request) that is not about the payload
+  unauthorized,        //!< API keys are on and the request has no valid `Authorization: Bearer KEY`
+  too_many_uploads,    //!< --max-uploads bodies are being received already; retry later
+  unavailable,         //!< not ready: loading the data directory or shutting down
+  too_many_triangles,  //!< the model declares more triangles than --max-triangles (code too_large, 422)
 };
 
 //! An error as the API reports it: a status, a stable code, a one-line message, an optional JSON pointer.

@@ -43,7 +43,7 @@ bool is_finished(JobState state) {
 }
 
 JobQueue::JobQueue(const Options& options, Observer observer)
-    : observer_(std::move(observer)), capacity_(options.capacity) {
+    : observer_(std::move(observer)), capacity_(options.capacity), timeout_(options.timeout) {
   const int count = std::max(1, options.workers);
   workers_.reserve(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) workers_.emplace_back([this] { worker_loop(); });
@@ -66,6 +66,52 @@ std::optional<JobStatus> JobQueue::submit(const std::string& id, Work work, JobS
   }
   wake_.notify_one();
   return snapshot;
+}
+
+bool JobQueue::requeue(const std::string& id, Work work, JobStatus::Time created_at) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_ || jobs_.contains(id)) return false;
+    Job job;
+    job.status.id = id;
+    job.status.created_at = created_at;
+    job.work = std::move(work);
+    jobs_.emplace(id, std::move(job));
+    pending_.push_back(id);
+  }
+  wake_.notify_one();
+  return true;
+}
+
+bool JobQueue::restore(const JobStatus& finished) {
+  if (!is_finished(finished.state)) return false;
+  std::lock_guard lock(mutex_);
+  if (jobs_.contains(finished.id)) return false;
+  Job job;
+  job.status = finished;
+  jobs_.emplace(finished.id, std::move(job));
+  return true;
+}
+
+bool JobQueue::forget(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(id);
+  if (it == jobs_.end() || !is_finished(it->second.status.state)) return false;
+  jobs_.erase(it);
+  return true;
+}
+
+std::vector<JobStatus> JobQueue::list() const {
+  std::vector<JobStatus> out;
+  {
+    std::lock_guard lock(mutex_);
+    out.reserve(jobs_.size());
+    for (const auto& [id, job] : jobs_) out.push_back(job.status);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const JobStatus& a, const JobStatus& b) {
+    return a.created_at < b.created_at;  // jobs_ is ordered by id, so ties stay in id order
+  });
+  return out;
 }
 
 std::optional<JobStatus> JobQueue::status(const std::string& id) const {
@@ -123,6 +169,29 @@ void JobQueue::shutdown() {
   workers_.clear();
 }
 
+void JobQueue::drain(std::chrono::milliseconds grace) {
+  {
+    std::unique_lock lock(mutex_);
+    if (stopping_ && workers_.empty()) return;
+    stopping_ = true;
+    for (const std::string& id : pending_) jobs_.at(id).work = nullptr;  // stays queued on disk
+    pending_.clear();
+    idle_.wait_for(lock, grace, [this] { return running_ == 0; });
+    for (auto& [id, job] : jobs_) {
+      // running, or taken by a worker that has not marked it running yet (it still holds its work)
+      const bool taken = job.status.state == JobState::queued && job.work;
+      if (job.status.state != JobState::running && !taken) continue;
+      job.interrupted = true;
+      job.cancel->store(true);
+    }
+  }
+  wake_.notify_all();
+  for (std::thread& worker : workers_)
+    if (worker.joinable()) worker.join();
+  std::lock_guard lock(mutex_);
+  workers_.clear();
+}
+
 std::size_t JobQueue::queued_count() const {
   std::lock_guard lock(mutex_);
   return pending_.size();
@@ -151,14 +220,17 @@ void JobQueue::run_one(const std::string& id) {
     Job& job = jobs_.at(id);
     job.status.state = JobState::running;
     job.status.started_at = std::chrono::system_clock::now();
+    ++running_;
     work = std::move(job.work);
     job.work = nullptr;
     cancel = job.cancel;
     snapshot = job.status;
   }
   notify(snapshot);
-  RunContext run(cancel,
-                 [this, id](std::string_view stage, double fraction) { report(id, stage, fraction); });
+  std::optional<RunContext::Clock::time_point> deadline;
+  if (timeout_.count() > 0) deadline = RunContext::Clock::now() + timeout_;
+  RunContext run(
+      cancel, [this, id](std::string_view stage, double fraction) { report(id, stage, fraction); }, deadline);
   Status outcome = run.check();
   if (outcome) {
     try {
@@ -188,8 +260,16 @@ void JobQueue::finish(const std::string& id, const Status& outcome) {
   {
     std::lock_guard lock(mutex_);
     Job& job = jobs_.at(id);
+    --running_;
     job.status.finished_at = std::chrono::system_clock::now();
-    if (outcome) {
+    if (job.interrupted && !outcome) {
+      // drain() stopped it: it goes back to queued, so that a restart runs it from the start
+      job.status.state = JobState::queued;
+      job.status.stage.clear();
+      job.status.progress = 0.0;
+      job.status.started_at.reset();
+      job.status.finished_at.reset();
+    } else if (outcome) {
       job.status.state = JobState::succeeded;
       job.status.progress = 1.0;
     } else if (outcome.error().code == Errc::cancelled || job.cancel->load()) {
@@ -201,6 +281,7 @@ void JobQueue::finish(const std::string& id, const Status& outcome) {
     }
     snapshot = job.status;
   }
+  idle_.notify_all();
   notify(snapshot);
 }
 

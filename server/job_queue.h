@@ -51,6 +51,9 @@ class JobQueue {
   struct Options {
     int workers = 1;            //!< threads in the pool, fixed for the queue's lifetime
     std::size_t capacity = 64;  //!< jobs that may wait for a worker; submit() refuses more
+    //! a running job's time budget, from when it starts; past it RunContext::check() fails with timeout
+    //! (and the job with it); zero = none
+    std::chrono::milliseconds timeout{0};
   };
 
   JobQueue(const Options& options, Observer observer);
@@ -63,6 +66,20 @@ class JobQueue {
   std::optional<JobStatus> submit(const std::string& id, Work work,
                                   JobStatus::Time created_at = std::chrono::system_clock::now());
 
+  //! Re-queues a job reloaded from disk: like submit() but past the capacity (a restart must not lose an
+  //! accepted job). False when shut down or the id is known.
+  bool requeue(const std::string& id, Work work, JobStatus::Time created_at);
+
+  //! Adds a job reloaded from disk that had finished already (its status is served as it is). False when
+  //! the status is not finished or the id is known.
+  bool restore(const JobStatus& finished);
+
+  //! Drops a finished job from memory (the TTL sweep); false when unknown or not finished.
+  bool forget(const std::string& id);
+
+  //! Every job's status, ordered by creation time, then id.
+  std::vector<JobStatus> list() const;
+
   std::optional<JobStatus> status(const std::string& id) const;
 
   //! Cancels a queued job at once, or asks a running one to stop at its next check (it stays running until
@@ -72,13 +89,20 @@ class JobQueue {
   //! Refuses new jobs, cancels the queued ones, asks the running ones to stop, and joins the workers.
   void shutdown();
 
+  //! The graceful stop: refuses new jobs, leaves the queued ones queued (their stored status says so, and a
+  //! restart runs them), waits up to `grace` for the running ones to finish, then interrupts the rest, which
+  //! are reported once more as queued (not cancelled), and joins the workers.
+  void drain(std::chrono::milliseconds grace);
+
   std::size_t queued_count() const;
+  std::size_t capacity() const { return capacity_; }
 
  private:
   struct Job {
     JobStatus status;
     Work work;
     std::shared_ptr<std::atomic<bool>> cancel = std::make_shared<std::atomic<bool>>(false);
+    bool interrupted = false;  //!< stopped by drain(): reported as queued again, not as cancelled
   };
 
   void worker_loop();
@@ -89,6 +113,9 @@ class JobQueue {
 
   Observer observer_;
   std::size_t capacity_;
+  std::chrono::milliseconds timeout_;
+  std::condition_variable idle_;  //!< signalled when a running job finishes (drain waits on it)
+  std::size_t running_ = 0;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<std::string> pending_;

@@ -1,5 +1,6 @@
 #include "job_store.h"
 
+#include <algorithm>
 #include <array>
 #include <fstream>
 #include <random>
@@ -12,7 +13,7 @@ namespace {
 //! The names a client may cause us to write; anything else is a bug in the caller.
 bool is_known_file(std::string_view name) {
   return name == "input.bin" || name == "options.json" || name == "status.json" || name == "result.glb" ||
-         name == "result.gltf" || name == "metrics.json";
+         name == "result.gltf" || name == "metrics.json" || name == "request.json";
 }
 
 Status write_file_atomically(const fs::path& path, std::span<const char> bytes) {
@@ -89,6 +90,23 @@ Result<fs::path> JobStore::job_dir(std::string_view id) const {
 
 Status JobStore::create(std::string_view id, std::span<const std::uint8_t> input,
                         const nlohmann::json& options, const nlohmann::json& status) const {
+  return create(id, input, options, status, nlohmann::json::object());
+}
+
+std::vector<std::string> JobStore::job_ids() const {
+  std::vector<std::string> ids;
+  std::error_code ec;
+  for (fs::directory_iterator it(root_, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (is_valid_job_id(name) && it->is_directory()) ids.push_back(name);
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+Status JobStore::create(std::string_view id, std::span<const std::uint8_t> input,
+                        const nlohmann::json& options, const nlohmann::json& status,
+                        const nlohmann::json& request) const {
   auto dir = job_dir(id);
   if (!dir) return std::unexpected(dir.error());
   std::error_code ec;
@@ -97,7 +115,8 @@ Status JobStore::create(std::string_view id, std::span<const std::uint8_t> input
   Status written = write_file_atomically(
       *dir / "input.bin", std::span<const char>(reinterpret_cast<const char*>(input.data()), input.size()));
   if (written) written = write_json(*dir / "options.json", options);
-  if (written) written = write_json(*dir / "status.json", status);
+  if (written) written = write_json(*dir / "request.json", request);
+  if (written) written = write_json(*dir / "status.json", status);  // last: its presence marks a whole job
   if (!written) remove(id);
   return written;
 }
@@ -162,6 +181,19 @@ Result<nlohmann::json> JobStore::read_status(std::string_view id) const {
   auto dir = job_dir(id);
   if (!dir) return std::unexpected(dir.error());
   return read_json(*dir / "status.json");
+}
+
+Result<nlohmann::json> JobStore::read_options(std::string_view id) const {
+  auto dir = job_dir(id);
+  if (!dir) return std::unexpected(dir.error());
+  return read_json(*dir / "options.json");
+}
+
+Result<nlohmann::json> JobStore::read_request(std::string_view id) const {
+  auto dir = job_dir(id);
+  if (!dir) return std::unexpected(dir.error());
+  if (!fs::exists(*dir / "request.json")) return nlohmann::json::object();
+  return read_json(*dir / "request.json");
 }
 
 }  // namespace unfold::server

@@ -1,8 +1,8 @@
 #pragma once
 //! The spool on disk: one folder per job, named by its id, holding input.bin, options.json, status.json,
-//! result.glb (result.gltf for the gltf format) and metrics.json. Paths are only ever built from a validated
-//! id, never from other client input. Files are written to a temporary name and renamed into place, so a
-//! reader sees either the whole file or none.
+//! request.json, result.glb (result.gltf for the gltf format) and metrics.json. Paths are only ever built
+//! from a validated id, never from other client input. Files are written to a temporary name and renamed into
+//! place, so a reader sees either the whole file or none.
 
 #include <cstdint>
 #include <filesystem>
@@ -38,6 +38,11 @@ class JobStore {
   //! exists already or a write fails; a failed create leaves nothing behind.
   Status create(std::string_view id, std::span<const std::uint8_t> input, const nlohmann::json& options,
                 const nlohmann::json& status) const;
+  //! The same, plus request.json (what identifies the request: its content hash and Idempotency-Key).
+  Status create(std::string_view id, std::span<const std::uint8_t> input, const nlohmann::json& options,
+                const nlohmann::json& status, const nlohmann::json& request) const;
+  //! The ids of every job folder in the data directory, sorted; other entries are ignored.
+  std::vector<std::string> job_ids() const;
   //! Removes the job's folder (used when a job is refused after create()).
   void remove(std::string_view id) const;
 
@@ -51,6 +56,8 @@ class JobStore {
   Result<StoredResult> read_result(std::string_view id) const;
   Result<nlohmann::json> read_metrics(std::string_view id) const;
   Result<nlohmann::json> read_status(std::string_view id) const;
+  Result<nlohmann::json> read_options(std::string_view id) const;
+  Result<nlohmann::json> read_request(std::string_view id) const;
 
  private:
   explicit JobStore(std::filesystem::path root) : root_(std::move(root)) {}

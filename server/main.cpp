@@ -1,4 +1,5 @@
-//! unfold-server: the HTTP service. Flags in config.h (--help); SIGINT/SIGTERM stop it cleanly (exit 0).
+//! unfold-server: the HTTP service. Flags and UNFOLD_<FLAG> variables in config.h (--help); SIGINT/SIGTERM
+//! stop it gracefully (exit 0): the listener first, then running jobs get --shutdown-grace-s to finish.
 
 #include <pthread.h>
 
@@ -18,7 +19,7 @@
 int main(int argc, char** argv) {
   using namespace unfold::server;
   std::vector<std::string_view> args(argv + 1, argv + argc);
-  auto command_line = parse_command_line(args);
+  auto command_line = parse_command_line(args, process_environment());
   if (!command_line) {
     std::cerr << "unfold-server: " << command_line.error().message << "\n";
     return 2;
@@ -50,7 +51,8 @@ int main(int argc, char** argv) {
     std::cerr << "unfold-server: " << port.error().message << "\n";
     return 1;
   }
-  std::cout << "listening on http://" << config.host << ":" << *port << std::endl;
+  std::cout << "listening on " << ((*server)->tls() ? "https" : "http") << "://" << config.host << ":"
+            << *port << std::endl;
 
   std::atomic<bool> listener_done{false};
   std::atomic<bool> listener_failed{false};
@@ -64,6 +66,7 @@ int main(int argc, char** argv) {
   });
   int received = 0;
   sigwait(&stop_signals, &received);
+  (*server)->begin_shutdown();
   // stop() only takes effect once the listener runs; a signal right after startup must not be lost.
   while (!listener_done) {
     (*server)->stop();

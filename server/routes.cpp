@@ -2,7 +2,9 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -14,8 +16,10 @@
 #include <utility>
 #include <vector>
 
+#include "content_hash.h"
 #include "error_mapping.h"
 #include "proto/documents.h"
+#include "triangle_count.h"
 
 namespace unfold::server {
 namespace {
@@ -38,6 +42,33 @@ std::string rfc3339(JobStatus::Time time) {
   return text;
 }
 
+//! The inverse of rfc3339() (UTC, optional fraction); nullopt for anything else.
+std::optional<JobStatus::Time> parse_rfc3339(const std::string& text) {
+  std::tm tm{};
+  int millis = 0;
+  char fraction[16] = {0};
+  const int fields = std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d.%9[0-9]Z", &tm.tm_year, &tm.tm_mon,
+                                 &tm.tm_mday, &tm.tm_hour, &tm.tm_min, &tm.tm_sec, fraction);
+  if (fields < 6) return std::nullopt;
+  if (fields == 7) {
+    std::string digits = std::string(fraction).substr(0, 3);
+    while (digits.size() < 3) digits += '0';
+    millis = std::stoi(digits);
+  }
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  const std::time_t seconds = timegm(&tm);
+  return JobStatus::Time(std::chrono::seconds(seconds)) + std::chrono::milliseconds(millis);
+}
+
+std::optional<Errc> errc_from_name(std::string_view name) {
+  for (const Errc code :
+       {Errc::invalid_argument, Errc::malformed_input, Errc::unsupported, Errc::unprocessable,
+        Errc::too_large, Errc::cancelled, Errc::timeout, Errc::internal})
+    if (errc_name(code) == name) return code;
+  return std::nullopt;
+}
+
 void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
   res.status = status;
   res.set_content(body.dump(), kJson);
@@ -45,6 +76,12 @@ void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
 
 void send_error(httplib::Response& res, const ApiError& error) {
   send_json(res, error.status, error_body(error));
+}
+
+//! A refusal that /metrics counts by its code.
+void reject(const RouteContext& context, httplib::Response& res, const ApiError& error) {
+  context.state->metrics.reject(error.code);
+  send_error(res, error);
 }
 
 //! The media type of a Content-Type value, lowercased, without parameters.
@@ -147,21 +184,6 @@ Result<std::map<std::string, std::string>> query_options(const httplib::Request&
   return pairs;
 }
 
-JobQueue::Work make_work(const RouteContext& context, const std::string& id, const JobOptions& options) {
-  const JobStore& store = context.store;
-  JobRunner runner = context.runner;
-  const char* result_name =
-      options.output.container == OutputContainer::gltf_embedded ? "result.gltf" : "result.glb";
-  return [&store, runner, id, options, result_name](RunContext& run) -> Status {
-    auto input = store.read_input(id);
-    if (!input) return std::unexpected(input.error());
-    JobRequest request{*input, options, {}};
-    auto result = runner(request, run);
-    if (!result) return std::unexpected(result.error());
-    return store.write_result(id, result_name, result->output, result->metrics);
-  };
-}
-
 //! Reads the body through httplib's content reader: that path applies our size limit but skips httplib's
 //! own handling of form-encoded bodies (an 8 KiB cap and parsing into params), which would otherwise hit
 //! every model posted with curl's default Content-Type.
@@ -184,34 +206,195 @@ std::optional<ApiError> read_body(const RouteContext& context, const httplib::Co
   return std::nullopt;
 }
 
+//! A raw Draco body declares no counts we can read without decoding it: the worker decodes it once more
+//! here, before the pipeline's own import, and refuses it over the limit (glTF bodies were checked at POST).
+Status check_decoded_triangles(std::span<const std::uint8_t> input, std::uint64_t max_triangles) {
+  const std::string_view head(reinterpret_cast<const char*>(input.data()),
+                              std::min<std::size_t>(input.size(), 5));
+  if (head != "DRACO") return {};
+  auto scene = read_scene(input, ReadOptions{});
+  if (!scene) return {};  // the pipeline reports the decoding error itself
+  std::uint64_t triangles = 0;
+  for (const ScenePrimitive& primitive : scene->primitives) triangles += primitive.mesh_data.triangles.size();
+  if (triangles <= max_triangles) return {};
+  return fail(Errc::too_large, "the model has " + std::to_string(triangles) +
+                                   " triangles; this server accepts at most " +
+                                   std::to_string(max_triangles));
+}
+
+bool authorized(const RouteContext& context, const httplib::Request& req);
+
+ApiError unauthorized_error() {
+  return api_error(ApiErrc::unauthorized, "a valid 'Authorization: Bearer KEY' header is required");
+}
+
+void discard_body(const httplib::ContentReader& reader) {
+  reader([](const char*, std::size_t) { return true; });
+}
+
+//! Counts a body being received for as long as it lives; `admitted` is false past --max-uploads.
+class UploadSlot {
+ public:
+  explicit UploadSlot(const RouteContext& context) : state_(*context.state) {
+    admitted_ = state_.uploads_in_flight.fetch_add(1) < context.max_uploads;
+  }
+  ~UploadSlot() { state_.uploads_in_flight.fetch_sub(1); }
+  UploadSlot(const UploadSlot&) = delete;
+  UploadSlot& operator=(const UploadSlot&) = delete;
+  bool admitted() const { return admitted_; }
+
+ private:
+  ServiceState& state_;
+  bool admitted_ = false;
+};
+
+//! Answers with an existing job (200 once finished, 202 before) for a repeated request.
+void send_existing(httplib::Response& res, const JobStatus& status) {
+  res.set_header("Location", "/v1/jobs/" + status.id);
+  res.set_header("Idempotent-Replayed", "true");
+  send_json(res, is_finished(status.state) ? kStatusOk : kStatusAccepted, status_document(status));
+}
+
+//! The job an earlier identical request created, while it is still worth returning: the Idempotency-Key's
+//! job in any state; the content hash's job unless it failed or was cancelled (that one is recomputed).
+std::optional<JobStatus> existing_job(const RouteContext& context, const std::string& key,
+                                      const std::string& hash) {
+  if (!key.empty())
+    if (auto id = context.state->idempotency.find_key(key))
+      if (auto status = context.queue.status(*id)) return status;
+  if (hash.empty()) return std::nullopt;
+  auto id = context.state->idempotency.find_hash(hash);
+  if (!id) return std::nullopt;
+  auto status = context.queue.status(*id);
+  if (!status || status->state == JobState::failed || status->state == JobState::cancelled)
+    return std::nullopt;
+  return status;
+}
+
+std::optional<ApiError> check_triangles(const RouteContext& context, std::string_view body) {
+  const auto triangles = declared_triangles(body);
+  if (!triangles || *triangles <= context.max_triangles) return std::nullopt;
+  return api_error(ApiErrc::too_many_triangles, "the model declares " + std::to_string(*triangles) +
+                                                    " triangles; this server accepts at most " +
+                                                    std::to_string(context.max_triangles));
+}
+
 void post_job(const RouteContext& context, const httplib::Request& req, httplib::Response& res,
               const httplib::ContentReader& reader) {
+  // Refusals before the body is read still drain it (bounded by the payload limit): closing a socket with
+  // unread data resets the connection, and the client would never see the answer.
+  if (!context.api_keys.empty() && !authorized(context, req)) {
+    discard_body(reader);
+    res.set_header("WWW-Authenticate", "Bearer");
+    return reject(context, res, unauthorized_error());
+  }
+  UploadSlot slot(context);
+  if (!slot.admitted()) {
+    discard_body(reader);
+    res.set_header("Retry-After", kRetryAfterSeconds);
+    return reject(context, res,
+                  api_error(ApiErrc::too_many_uploads, "too many uploads in progress; retry later"));
+  }
   std::string body;
-  if (auto error = read_body(context, reader, res, body)) return send_error(res, *error);
+  if (auto error = read_body(context, reader, res, body)) return reject(context, res, *error);
+  context.state->metrics.add_bytes_in(body.size());
   if (Status input = check_input(body, req.get_header_value("Content-Type")); !input)
-    return send_error(res, api_error(input.error()));
+    return reject(context, res, api_error(input.error()));
   auto pairs = query_options(req);
-  if (!pairs) return send_error(res, api_error(pairs.error()));
+  if (!pairs) return reject(context, res, api_error(pairs.error()));
   auto options = parse_job_options(*pairs);
-  if (!options) return send_error(res, api_error(options.error()));
+  if (!options) return reject(context, res, api_error(options.error()));
+  if (auto error = check_triangles(context, body)) return reject(context, res, *error);
+
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(body.data());
+  const nlohmann::json canonical = to_json(*options);
+  const std::string hash = content_hash({bytes, body.size()}, canonical.dump());
+  const std::string key = req.get_header_value("Idempotency-Key");
+  std::lock_guard admission(context.state->admission);
+  if (auto existing = existing_job(context, key, hash)) return send_existing(res, *existing);
 
   JobStatus initial;
   initial.id = new_job_id();
   initial.created_at = std::chrono::system_clock::now();
-  const auto* bytes = reinterpret_cast<const std::uint8_t*>(body.data());
-  if (Status stored =
-          context.store.create(initial.id, {bytes, body.size()}, to_json(*options), status_document(initial));
+  const nlohmann::json request = {{"content_hash", hash}, {"idempotency_key", key}};
+  if (Status stored = context.store.create(initial.id, {bytes, body.size()}, canonical,
+                                           status_document(initial), request);
       !stored)
     return send_error(res, api_error(stored.error()));
   auto submitted =
-      context.queue.submit(initial.id, make_work(context, initial.id, *options), initial.created_at);
+      context.queue.submit(initial.id, make_job_work(context, initial.id, *options), initial.created_at);
   if (!submitted) {
     context.store.remove(initial.id);
     res.set_header("Retry-After", kRetryAfterSeconds);
-    return send_error(res, api_error(ApiErrc::queue_full, "the job queue is full; retry later"));
+    return reject(context, res, api_error(ApiErrc::queue_full, "the job queue is full; retry later"));
   }
+  context.state->idempotency.insert(initial.id, hash, key);
   res.set_header("Location", "/v1/jobs/" + initial.id);
   send_json(res, kStatusAccepted, status_document(*submitted));
+}
+
+//! GET /v1/jobs?state=&limit=&offset=: jobs by creation time, a page at a time.
+void list_jobs(const RouteContext& context, const httplib::Request& req, httplib::Response& res) {
+  auto pairs = query_options(req);
+  if (!pairs) return send_error(res, api_error(pairs.error()));
+  std::size_t limit = 100;
+  std::size_t offset = 0;
+  std::string state;
+  for (const auto& [name, value] : *pairs) {
+    if (name == "state") {
+      state = value;
+      bool known = false;
+      for (const JobState s :
+           {JobState::queued, JobState::running, JobState::succeeded, JobState::failed, JobState::cancelled})
+        known = known || job_state_name(s) == state;
+      if (!known)
+        return send_error(
+            res, api_error(Error{Errc::invalid_argument,
+                                 "state must be queued, running, succeeded, failed or cancelled", "/state"}));
+    } else if (name == "limit" || name == "offset") {
+      std::size_t parsed = 0;
+      const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), parsed);
+      const bool ok = ec == std::errc() && end == value.data() + value.size() && !value.empty() &&
+                      (name == "offset" || (parsed >= 1 && parsed <= 1000));
+      if (!ok)
+        return send_error(res, api_error(Error{Errc::invalid_argument,
+                                               name == "limit" ? "limit must be an integer in [1, 1000]"
+                                                               : "offset must be a non-negative integer",
+                                               "/" + name}));
+      (name == "limit" ? limit : offset) = parsed;
+    } else {
+      return send_error(res, api_error(Error{Errc::invalid_argument, "unknown query parameter '" + name + "'",
+                                             "/" + name}));
+    }
+  }
+  std::vector<JobStatus> jobs = context.queue.list();
+  if (!state.empty())
+    std::erase_if(jobs, [&](const JobStatus& job) { return job_state_name(job.state) != state; });
+  nlohmann::json page = nlohmann::json::array();
+  for (std::size_t i = offset; i < jobs.size() && page.size() < limit; ++i)
+    page.push_back(status_document(jobs[i]));
+  nlohmann::json out = {{"jobs", page}, {"total", jobs.size()}, {"offset", offset}, {"limit", limit}};
+  if (offset + page.size() < jobs.size()) out["next_offset"] = offset + page.size();
+  send_json(res, kStatusOk, out);
+}
+
+void get_readyz(const RouteContext& context, httplib::Response& res) {
+  std::string reason;
+  if (!context.state->ready)
+    reason = "the server is starting or shutting down";
+  else if (context.queue.queued_count() >= context.queue.capacity())
+    reason = "the job queue is full";
+  if (reason.empty()) return send_json(res, kStatusOk, {{"status", "ready"}});
+  res.set_header("Retry-After", kRetryAfterSeconds);
+  send_error(res, api_error(ApiErrc::unavailable, reason));
+}
+
+void get_prometheus(const RouteContext& context, httplib::Response& res) {
+  res.status = kStatusOk;
+  res.set_content(
+      context.state->metrics.prometheus(context.queue.list(), context.queue.queued_count(),
+                                        context.queue.capacity(), context.state->uploads_in_flight.load()),
+      "text/plain; version=0.0.4; charset=utf-8");
 }
 
 void get_job(const RouteContext& context, const httplib::Request& req, httplib::Response& res) {
@@ -225,6 +408,7 @@ void get_result(const RouteContext& context, const httplib::Request& req, httpli
   auto result = context.store.read_result(status->id);
   if (!result) return send_error(res, api_error(result.error()));
   res.status = kStatusOk;
+  context.state->metrics.add_bytes_out(result->bytes.size());
   res.set_content(std::move(result->bytes),
                   result->name == "result.gltf" ? "model/gltf+json" : "model/gltf-binary");
 }
@@ -236,6 +420,7 @@ void get_metrics(const RouteContext& context, const httplib::Request& req, httpl
   auto metrics = context.store.read_metrics(status->id);
   if (!metrics) return send_error(res, api_error(metrics.error()));
   send_json(res, kStatusOk, *metrics);
+  context.state->metrics.add_bytes_out(res.body.size());
 }
 
 void delete_job(const RouteContext& context, const httplib::Request& req, httplib::Response& res) {
@@ -267,7 +452,124 @@ httplib::Server::Handler guarded(std::function<void(const httplib::Request&, htt
   };
 }
 
+//! When the current request started, per listener thread: httplib runs a request's pre-routing handler, its
+//! route and its logger on one thread, one request at a time, and offers no per-request slot of its own.
+thread_local std::chrono::steady_clock::time_point request_started;
+
+//! The client's X-Request-Id when it is short and printable, else a fresh random one.
+std::string request_id(const httplib::Request& req) {
+  const std::string given = req.get_header_value("X-Request-Id");
+  bool usable = !given.empty() && given.size() <= 128;
+  for (const char c : given) usable = usable && c > ' ' && c < 127 && c != '"' && c != '\\';
+  return usable ? given : new_job_id();
+}
+
+bool authorized(const RouteContext& context, const httplib::Request& req) {
+  const std::string header = req.get_header_value("Authorization");
+  constexpr std::string_view kBearer = "Bearer ";
+  if (!header.starts_with(kBearer)) return false;
+  const std::string_view presented = std::string_view(header).substr(kBearer.size());
+  bool match = false;
+  for (const std::string& key : context.api_keys) match = constant_time_equal(presented, key) || match;
+  return match;
+}
+
+//! Request id, CORS and API keys, before any route (and before a body is read).
+httplib::Server::HandlerResponse pre_route(const RouteContext& context, const httplib::Request& req,
+                                           httplib::Response& res) {
+  request_started = std::chrono::steady_clock::now();
+  res.set_header("X-Request-Id", request_id(req));
+  if (!context.cors_origin.empty()) {
+    res.set_header("Access-Control-Allow-Origin", context.cors_origin);
+    res.set_header("Vary", "Origin");
+    res.set_header("Access-Control-Expose-Headers", "Location, Retry-After, X-Request-Id");
+    if (req.method == "OPTIONS") {
+      res.set_header("Access-Control-Allow-Methods", "GET, POST, DELETE, OPTIONS");
+      res.set_header("Access-Control-Allow-Headers",
+                     "Authorization, Content-Type, Idempotency-Key, X-Request-Id");
+      res.set_header("Access-Control-Max-Age", "600");
+      res.status = 204;
+      return httplib::Server::HandlerResponse::Handled;
+    }
+  }
+  // POST /v1/jobs checks the key itself, once it can drain the body it refuses.
+  const bool checked_later = req.method == "POST" && req.path == "/v1/jobs";
+  const bool open_path = req.path == "/healthz" || req.path == "/readyz";
+  if (context.api_keys.empty() || open_path || checked_later || authorized(context, req))
+    return httplib::Server::HandlerResponse::Unhandled;
+  res.set_header("WWW-Authenticate", "Bearer");
+  reject(context, res, unauthorized_error());
+  return httplib::Server::HandlerResponse::Handled;
+}
+
+//! One JSON object a line on stderr, written with a single call so that lines never interleave.
+void log_request(const httplib::Request& req, const httplib::Response& res) {
+  const auto elapsed = std::chrono::steady_clock::now() - request_started;
+  const nlohmann::json line = {
+      {"time", rfc3339(std::chrono::system_clock::now())},
+      {"level", res.status >= 500 ? "error" : (res.status >= 400 ? "warn" : "info")},
+      {"request_id", res.get_header_value("X-Request-Id")},
+      {"method", req.method},
+      {"path", req.path},
+      {"status", res.status},
+      {"duration_ms", std::chrono::duration<double, std::milli>(elapsed).count()},
+      {"remote_addr", req.remote_addr},
+  };
+  const std::string text = line.dump() + "\n";
+  std::fwrite(text.data(), 1, text.size(), stderr);
+}
+
 }  // namespace
+
+Result<JobStatus> status_from_document(const nlohmann::json& document) {
+  if (!document.is_object()) return fail(Errc::internal, "status.json is not an object");
+  JobStatus status;
+  status.id = document.value("id", "");
+  if (!is_valid_job_id(status.id)) return fail(Errc::internal, "status.json has no valid id");
+  const std::string state = document.value("state", "");
+  bool known = false;
+  for (const JobState s :
+       {JobState::queued, JobState::running, JobState::succeeded, JobState::failed, JobState::cancelled})
+    if (job_state_name(s) == state) {
+      status.state = s;
+      known = true;
+    }
+  if (!known) return fail(Errc::internal, "status.json has an unknown state '" + state + "'");
+  status.stage = document.value("stage", "");
+  status.progress = document.value("progress", 0.0);
+  const auto created = parse_rfc3339(document.value("created_at", ""));
+  if (!created) return fail(Errc::internal, "status.json has no valid created_at");
+  status.created_at = *created;
+  if (document.contains("started_at")) status.started_at = parse_rfc3339(document.value("started_at", ""));
+  if (document.contains("finished_at")) status.finished_at = parse_rfc3339(document.value("finished_at", ""));
+  if (const auto it = document.find("error"); it != document.end() && it->is_object()) {
+    const auto code = errc_from_name(it->value("code", ""));
+    status.error = Error{code.value_or(Errc::internal), it->value("message", ""), it->value("pointer", "")};
+  }
+  return status;
+}
+
+JobQueue::Work make_job_work(const RouteContext& context, const std::string& id, const JobOptions& options) {
+  const JobStore& store = context.store;
+  JobRunner runner = context.runner;
+  std::shared_ptr<ServiceState> state = context.state;
+  const std::uint64_t max_triangles = context.max_triangles;
+  const char* result_name =
+      options.output.container == OutputContainer::gltf_embedded ? "result.gltf" : "result.glb";
+  return [&store, runner, state, max_triangles, id, options, result_name](RunContext& run) -> Status {
+    auto input = store.read_input(id);
+    if (!input) return std::unexpected(input.error());
+    UNFOLD_RETURN_IF_ERROR(check_decoded_triangles(*input, max_triangles));
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    JobRequest request{*input, options, {}};
+    auto result = runner(request, run);
+    if (!result) return std::unexpected(result.error());
+    UNFOLD_RETURN_IF_ERROR(store.write_result(id, result_name, result->output, result->metrics));
+    if (result->metrics.is_object() && result->metrics.contains("timings"))
+      state->metrics.observe_timings(result->metrics["timings"]);
+    return {};
+  };
+}
 
 nlohmann::json status_document(const JobStatus& status) {
   const std::string self = "/v1/jobs/" + status.id;
@@ -307,6 +609,18 @@ Status check_input(std::string_view body, std::string_view content_type) {
 void install_routes(httplib::Server& http, const RouteContext& context) {
   const RouteContext* ctx = &context;
   const std::string job = std::string("/v1/jobs/") + kIdPattern;
+  http.set_pre_routing_handler([ctx](const httplib::Request& req, httplib::Response& res) {
+    try {
+      return pre_route(*ctx, req, res);
+    } catch (...) {
+      send_error(res, api_error(Error{Errc::internal, "unexpected failure", {}}));
+      return httplib::Server::HandlerResponse::Handled;
+    }
+  });
+  if (context.log_requests) http.set_logger(log_request);
+  http.Get("/v1/jobs", guarded([ctx](const auto& req, auto& res) { list_jobs(*ctx, req, res); }));
+  http.Get("/readyz", guarded([ctx](const auto&, auto& res) { get_readyz(*ctx, res); }));
+  http.Get("/metrics", guarded([ctx](const auto&, auto& res) { get_prometheus(*ctx, res); }));
   http.Post("/v1/jobs",
             [ctx](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
               guarded([&](const auto&, auto&) { post_job(*ctx, req, res, reader); })(req, res);
@@ -324,10 +638,10 @@ void install_routes(httplib::Server& http, const RouteContext& context) {
   // method that has no handlers at all).
   const auto unrouted = [job](const httplib::Request& req, httplib::Response& res) {
     const std::vector<std::pair<std::regex, const char*>> known = {
-        {std::regex("/v1/jobs"), "POST"},
+        {std::regex("/v1/jobs"), "GET, POST"},
         {std::regex(job), "GET, DELETE"},
         {std::regex(job + "/(result|metrics)"), "GET"},
-        {std::regex("/healthz|/v1/openapi\\.json"), "GET"},
+        {std::regex("/healthz|/readyz|/metrics|/v1/openapi\\.json"), "GET"},
     };
     for (const auto& [pattern, allow] : known) {
       if (!std::regex_match(req.path, pattern)) continue;

@@ -3,15 +3,20 @@
 //! throw; every error is the JSON of proto/schemas/error.schema.json with a status from error_mapping.h.
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/result.h"
 #include "common/run_context.h"
 #include "job_queue.h"
 #include "job_store.h"
 #include "pipeline/pipeline.h"
+#include "service_state.h"
 
 namespace httplib {
 class Server;
@@ -28,10 +33,24 @@ struct RouteContext {
   const JobStore& store;
   JobRunner runner;
   std::size_t max_body_bytes = 256u << 20;  //!< larger bodies are refused with too_large
+  std::uint64_t max_triangles = 5'000'000;  //!< larger models: 422 at POST (glTF) or a too_large job (Draco)
+  int max_uploads = 16;                     //!< bodies received at once; more get 503 too_many_uploads
+  std::vector<std::string> api_keys;        //!< non-empty: Bearer auth on all but /healthz and /readyz
+  std::string cors_origin;                  //!< non-empty: CORS headers for this origin, OPTIONS 204
+  bool log_requests = false;                //!< one JSON line per request on stderr
+  std::shared_ptr<ServiceState> state = std::make_shared<ServiceState>();  //!< readiness, counters, index
 };
 
 //! The status document of proto/schemas/job_status.schema.json (also what status.json holds).
 nlohmann::json status_document(const JobStatus& status);
+
+//! The inverse of status_document (for status.json files reloaded at startup); internal error when the
+//! document lacks the id, a known state or the creation time.
+Result<JobStatus> status_from_document(const nlohmann::json& document);
+
+//! The work of one stored job: reads its input, runs it (refusing a Draco model over max_triangles once
+//! decoded, before any segmentation), writes the result and records the stage timings.
+JobQueue::Work make_job_work(const RouteContext& context, const std::string& id, const JobOptions& options);
 
 //! Which input a request body holds, from its magic bytes and, failing that, its Content-Type. Errors:
 //! invalid_argument for an empty body, unsupported for anything that is not GLB, glTF JSON or Draco,

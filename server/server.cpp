@@ -2,34 +2,146 @@
 
 #include <httplib.h>
 
+#include <algorithm>
+
 namespace unfold::server {
 namespace {
 
 //! Idle keep-alive connections hold a listener thread; keep them short so that stop() is prompt.
 constexpr time_t kKeepAliveSeconds = 2;
 
+bool expired(const JobStatus& status, long long ttl_s, JobStatus::Time now) {
+  if (ttl_s <= 0 || !is_finished(status.state)) return false;
+  const JobStatus::Time finished = status.finished_at.value_or(status.created_at);
+  return now - finished > std::chrono::seconds(ttl_s);
+}
+
+Status load_api_keys(ServerConfig& config) {
+  if (config.api_keys_file.empty()) return {};
+  auto keys = read_api_keys(config.api_keys_file);
+  if (!keys) return std::unexpected(keys.error());
+  config.api_keys.insert(config.api_keys.end(), keys->begin(), keys->end());
+  return {};
+}
+
 }  // namespace
 
 Result<std::unique_ptr<Server>> Server::create(const ServerConfig& config, JobRunner runner) {
   if (!runner) return fail(Errc::invalid_argument, "the server needs a job runner");
-  auto store = JobStore::open(config.data_dir);
+  if (!config.redis_url.empty())
+    return fail(Errc::unsupported,
+                "--redis: a shared Redis job store is not supported yet; run without --redis (the embedded "
+                "queue and --data-dir store)");
+  ServerConfig resolved = config;
+  UNFOLD_RETURN_IF_ERROR(load_api_keys(resolved));
+  auto store = JobStore::open(resolved.data_dir);
   if (!store) return std::unexpected(store.error());
-  return std::unique_ptr<Server>(new Server(config, std::move(*store), std::move(runner)));
+  std::unique_ptr<Server> server(new Server(resolved, std::move(*store), std::move(runner)));
+  UNFOLD_RETURN_IF_ERROR(server->make_listener());
+  server->reload();
+  return server;
 }
 
 Server::Server(const ServerConfig& config, JobStore store, JobRunner runner)
     : config_(config), store_(std::move(store)) {
   const JobStore* persisted = &store_;
-  queue_ = std::make_unique<JobQueue>(JobQueue::Options{effective_workers(config_), config_.queue_size},
-                                      [persisted](const JobStatus& status) {
-                                        (void)persisted->write_status(status.id, status_document(status));
-                                      });
+  JobQueue::Options options{effective_workers(config_), config_.queue_size,
+                            std::chrono::seconds(config_.job_timeout_s)};
+  queue_ = std::make_unique<JobQueue>(options, [persisted](const JobStatus& status) {
+    (void)persisted->write_status(status.id, status_document(status));
+  });
   routes_ = std::make_unique<RouteContext>(
       RouteContext{*queue_, store_, std::move(runner), config_.max_body_bytes});
-  http_ = std::make_unique<httplib::Server>();
+  routes_->max_triangles = config_.max_triangles;
+  routes_->max_uploads = config_.max_uploads;
+  routes_->api_keys = config_.api_keys;
+  routes_->cors_origin = config_.cors_origin;
+  routes_->log_requests = config_.log_requests;
+}
+
+Status Server::make_listener() {
+  if (!config_.tls_cert.empty()) {
+    auto https = std::make_unique<httplib::SSLServer>(config_.tls_cert.c_str(), config_.tls_key.c_str());
+    if (!https->is_valid())
+      return fail(Errc::invalid_argument, "--tls-cert/--tls-key: cannot load " + config_.tls_cert.string() +
+                                              " and " + config_.tls_key.string());
+    http_ = std::move(https);
+    tls_ = true;
+  } else {
+    http_ = std::make_unique<httplib::Server>();
+  }
   http_->set_payload_max_length(config_.max_body_bytes);
   http_->set_keep_alive_timeout(kKeepAliveSeconds);
   install_routes(*http_, *routes_);
+  return {};
+}
+
+//! Every job folder back into the queue: finished ones as they were (unless past the TTL: deleted), queued
+//! and running ones queued again in creation order. A folder without a readable status.json was never
+//! acknowledged (status.json is written last, before the 202) and is deleted.
+void Server::reload() {
+  const auto now = std::chrono::system_clock::now();
+  std::vector<std::pair<JobStatus, JobOptions>> pending;
+  for (const std::string& id : store_.job_ids()) {
+    auto document = store_.read_status(id);
+    auto status =
+        document ? status_from_document(*document) : Result<JobStatus>(std::unexpected(document.error()));
+    if (!status || status->id != id || expired(*status, config_.result_ttl_s, now)) {
+      store_.remove(id);
+      continue;
+    }
+    if (auto request = store_.read_request(id); request && request->is_object())
+      routes_->state->idempotency.insert(id, request->value("content_hash", ""),
+                                         request->value("idempotency_key", ""));
+    if (is_finished(status->state)) {
+      queue_->restore(*status);
+      continue;
+    }
+    auto stored_options = store_.read_options(id);
+    auto options = stored_options ? parse_job_options(*stored_options)
+                                  : Result<JobOptions>(std::unexpected(stored_options.error()));
+    if (!options) {
+      status->state = JobState::failed;
+      status->error =
+          Error{Errc::internal, "the stored options could not be reloaded: " + options.error().message, {}};
+      status->finished_at = now;
+      (void)store_.write_status(id, status_document(*status));
+      queue_->restore(*status);
+      continue;
+    }
+    pending.emplace_back(*status, *options);
+  }
+  std::stable_sort(pending.begin(), pending.end(),
+                   [](const auto& a, const auto& b) { return a.first.created_at < b.first.created_at; });
+  for (auto& [status, options] : pending) {
+    JobStatus queued;
+    queued.id = status.id;
+    queued.created_at = status.created_at;
+    (void)store_.write_status(status.id, status_document(queued));
+    queue_->requeue(status.id, make_job_work(*routes_, status.id, options), status.created_at);
+  }
+  routes_->state->ready = true;
+  if (config_.result_ttl_s > 0) sweeper_ = std::thread([this] { sweeper_loop(); });
+}
+
+void Server::sweep_expired() {
+  const auto now = std::chrono::system_clock::now();
+  for (const JobStatus& status : queue_->list()) {
+    if (!expired(status, config_.result_ttl_s, now) || !queue_->forget(status.id)) continue;
+    routes_->state->idempotency.erase(status.id);
+    store_.remove(status.id);
+  }
+}
+
+void Server::sweeper_loop() {
+  const auto period = std::clamp(std::chrono::seconds(config_.result_ttl_s / 4), std::chrono::seconds(1),
+                                 std::chrono::seconds(60));
+  std::unique_lock lock(sweeper_mutex_);
+  while (!sweeper_wake_.wait_for(lock, period, [this] { return sweeper_stop_; })) {
+    lock.unlock();
+    sweep_expired();
+    lock.lock();
+  }
 }
 
 Server::~Server() {
@@ -48,10 +160,24 @@ Result<int> Server::bind() {
   return port;
 }
 
-bool Server::run() { return http_->listen_after_bind(); }
+bool Server::run() { return http_ && http_->listen_after_bind(); }
 
-void Server::stop() { http_->stop(); }
+void Server::stop() {
+  begin_shutdown();
+  if (http_) http_->stop();
+}
 
-void Server::shutdown() { queue_->shutdown(); }
+void Server::begin_shutdown() { routes_->state->ready = false; }
+
+void Server::shutdown() {
+  begin_shutdown();
+  {
+    std::lock_guard lock(sweeper_mutex_);
+    sweeper_stop_ = true;
+  }
+  sweeper_wake_.notify_all();
+  if (sweeper_.joinable()) sweeper_.join();
+  queue_->drain(std::chrono::seconds(config_.shutdown_grace_s));
+}
 
 }  // namespace unfold::server

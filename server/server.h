@@ -1,8 +1,13 @@
 #pragma once
-//! One running service: the job store, the queue with its worker pool, and the HTTP listener, wired
-//! together and torn down in the right order. main.cpp and the in-process tests both use it.
+//! One running service: the job store, the queue with its worker pool, the HTTP (or HTTPS) listener and the
+//! TTL sweeper, wired together and torn down in the right order. main.cpp and the in-process tests both use
+//! it. Creating one reloads the data directory: finished jobs are served again, queued and interrupted
+//! (running) ones are queued again.
 
+#include <condition_variable>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "config.h"
 #include "job_queue.h"
@@ -17,7 +22,8 @@ namespace unfold::server {
 
 class Server {
  public:
-  //! Opens the data directory and starts the worker pool; nothing listens until bind() and run().
+  //! Opens the data directory, reloads its jobs and starts the worker pool; nothing listens until bind()
+  //! and run(). Errors: --redis (not supported yet), an unreadable --api-keys-file, unusable TLS files.
   static Result<std::unique_ptr<Server>> create(const ServerConfig& config, JobRunner runner);
   ~Server();  //!< stop(), then shutdown()
   Server(const Server&) = delete;
@@ -30,19 +36,32 @@ class Server {
   //! Stops the listener (run() returns); safe from any thread, but without effect until run() is accepting
   //! connections, so a caller racing startup should repeat it until run() has returned.
   void stop();
-  //! Cancels queued and running jobs and joins the workers; the listener must be stopped.
+  //! Marks the service not ready (GET /readyz answers 503) ahead of stop().
+  void begin_shutdown();
+  //! The graceful end (JobQueue::drain with --shutdown-grace-s): running jobs may finish within the grace
+  //! period; the rest stay queued on disk for the next start. The listener must be stopped.
   void shutdown();
 
   const JobStore& store() const { return store_; }
+  bool tls() const { return tls_; }
 
  private:
   Server(const ServerConfig& config, JobStore store, JobRunner runner);
+  Status make_listener();
+  void reload();
+  void sweep_expired();
+  void sweeper_loop();
 
   ServerConfig config_;
   JobStore store_;
+  bool tls_ = false;
   std::unique_ptr<JobQueue> queue_;
   std::unique_ptr<RouteContext> routes_;
   std::unique_ptr<httplib::Server> http_;
+  std::mutex sweeper_mutex_;
+  std::condition_variable sweeper_wake_;
+  bool sweeper_stop_ = false;
+  std::thread sweeper_;
 };
 
 }  // namespace unfold::server

@@ -11,7 +11,9 @@ unfold_add_test(unfold_server_test
   job_queue_test.cpp
   job_store_test.cpp
   routes_test.cpp
-  server_binary_test.cpp)
+  server_binary_test.cpp
+  operations_test.cpp
+  durability_binary_test.cpp)
 target_link_libraries(unfold_server_test PRIVATE unfold::server unfold_json_schema PkgConfig::HTTPLIB)
 target_compile_definitions(unfold_server_test PRIVATE UNFOLD_SERVER_BINARY="$<TARGET_FILE:unfold-server>")
 add_dependencies(unfold_server_test unfold-server)

@@ -11,8 +11,10 @@ namespace {
 constexpr Errc kAllErrc[] = {Errc::invalid_argument, Errc::malformed_input, Errc::unsupported,
                              Errc::unprocessable,    Errc::too_large,       Errc::cancelled,
                              Errc::timeout,          Errc::internal};
-constexpr ApiErrc kAllApiErrc[] = {ApiErrc::not_found, ApiErrc::not_ready, ApiErrc::queue_full,
-                                   ApiErrc::method_not_allowed, ApiErrc::bad_request};
+constexpr ApiErrc kAllApiErrc[] = {
+    ApiErrc::not_found,          ApiErrc::not_ready,   ApiErrc::queue_full,
+    ApiErrc::method_not_allowed, ApiErrc::bad_request, ApiErrc::unauthorized,
+    ApiErrc::too_many_uploads,   ApiErrc::unavailable, ApiErrc::too_many_triangles};
 
 TEST(ErrorMapping, CoreCodesMapToTheDocumentedStatuses) {
   EXPECT_EQ(http_status(Errc::invalid_argument), 400);
@@ -24,6 +26,11 @@ TEST(ErrorMapping, CoreCodesMapToTheDocumentedStatuses) {
   EXPECT_EQ(http_status(ApiErrc::not_found), 404);
   EXPECT_EQ(http_status(ApiErrc::not_ready), 409);
   EXPECT_EQ(http_status(ApiErrc::queue_full), 503);
+  EXPECT_EQ(http_status(ApiErrc::unauthorized), 401);
+  EXPECT_EQ(http_status(ApiErrc::too_many_uploads), 503);
+  EXPECT_EQ(http_status(ApiErrc::unavailable), 503);
+  EXPECT_EQ(http_status(ApiErrc::too_many_triangles), 422);
+  EXPECT_EQ(api_errc_name(ApiErrc::too_many_triangles), "too_large");
   EXPECT_EQ(job_failed_error(Error{Errc::unprocessable, "x", {}}).status, 409);
   EXPECT_EQ(job_failed_error(Error{Errc::unprocessable, "x", {}}).code, "unprocessable");
 }

@@ -95,6 +95,7 @@ class InProcessServer {
   InProcessServer(ServerConfig config, JobRunner runner) {
     config.host = "127.0.0.1";
     config.port = 0;
+    config.log_requests = false;  // keep the test output readable
     auto server = Server::create(config, std::move(runner));
     if (!server) throw std::runtime_error(server.error().message);
     server_ = std::move(*server);

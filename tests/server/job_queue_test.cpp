@@ -118,5 +118,88 @@ TEST(JobQueue, ShutdownCancelsEverythingAndRefusesNewJobs) {
   EXPECT_FALSE(queue.submit("late", gated(release, runs)));
 }
 
+TEST(JobQueue, DrainLetsRunningJobsFinishWithinTheGraceAndKeepsQueuedOnesQueued) {
+  std::atomic<bool> release{false};
+  std::atomic<int> runs{0};
+  std::vector<JobStatus> reports;
+  std::mutex mutex;
+  JobQueue queue({1, 4}, [&](const JobStatus& status) {
+    std::lock_guard lock(mutex);
+    reports.push_back(status);
+  });
+  queue.submit("r", gated(release, runs));
+  ASSERT_TRUE(in_state(queue, "r", JobState::running));
+  queue.submit("q", gated(release, runs));
+  std::thread releaser([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    release = true;
+  });
+  queue.drain(std::chrono::seconds(30));  // the running job is released well within the grace
+  releaser.join();
+  EXPECT_EQ(queue.status("r")->state, JobState::succeeded);
+  EXPECT_EQ(queue.status("q")->state, JobState::queued);  // never run, never reported as cancelled
+  EXPECT_EQ(runs.load(), 1);
+  for (const JobStatus& status : reports) EXPECT_NE(status.id, "q");
+  EXPECT_FALSE(queue.submit("late", gated(release, runs)));
+}
+
+TEST(JobQueue, DrainInterruptsJobsPastTheGraceAndReportsThemQueued) {
+  std::atomic<bool> release{false};
+  std::atomic<int> runs{0};
+  std::vector<JobStatus> reports;
+  std::mutex mutex;
+  JobQueue queue({1, 4}, [&](const JobStatus& status) {
+    std::lock_guard lock(mutex);
+    reports.push_back(status);
+  });
+  queue.submit("r", gated(release, runs));
+  ASSERT_TRUE(in_state(queue, "r", JobState::running));
+  queue.drain(std::chrono::milliseconds(0));
+  EXPECT_EQ(queue.status("r")->state, JobState::queued);
+  ASSERT_FALSE(reports.empty());
+  EXPECT_EQ(reports.back().state, JobState::queued);
+  EXPECT_FALSE(reports.back().started_at);
+}
+
+TEST(JobQueue, TimeoutFailsARunningJobWithTimeout) {
+  std::atomic<bool> release{false};
+  std::atomic<int> runs{0};
+  JobQueue::Options options{1, 4, std::chrono::milliseconds(50)};
+  JobQueue queue(options, nullptr);
+  queue.submit("slow", gated(release, runs));
+  ASSERT_TRUE(in_state(queue, "slow", JobState::failed));
+  EXPECT_EQ(queue.status("slow")->error->code, Errc::timeout);
+}
+
+TEST(JobQueue, RequeueIgnoresCapacityRestoreKeepsFinishedJobsAndForgetDropsThem) {
+  std::atomic<bool> release{false};
+  std::atomic<int> runs{0};
+  JobQueue queue({1, 1}, nullptr);
+  queue.submit("r", gated(release, runs));
+  ASSERT_TRUE(in_state(queue, "r", JobState::running));
+  EXPECT_TRUE(queue.submit("q1", gated(release, runs)));
+  EXPECT_FALSE(queue.submit("q2", gated(release, runs)));  // full
+  EXPECT_TRUE(queue.requeue("q2", gated(release, runs), std::chrono::system_clock::now()));
+  EXPECT_FALSE(queue.requeue("q2", gated(release, runs), std::chrono::system_clock::now()));  // known
+  JobStatus done;
+  done.id = "done";
+  done.state = JobState::succeeded;
+  done.created_at = std::chrono::system_clock::now() - std::chrono::hours(1);
+  EXPECT_TRUE(queue.restore(done));
+  JobStatus running = done;
+  running.id = "not-finished";
+  running.state = JobState::running;
+  EXPECT_FALSE(queue.restore(running));
+  const auto listed = queue.list();
+  ASSERT_EQ(listed.size(), 4u);
+  EXPECT_EQ(listed.front().id, "done");  // the oldest first
+  EXPECT_FALSE(queue.forget("q1"));      // not finished
+  EXPECT_TRUE(queue.forget("done"));
+  EXPECT_FALSE(queue.status("done"));
+  release = true;
+  EXPECT_TRUE(in_state(queue, "q2", JobState::succeeded));
+  EXPECT_EQ(runs.load(), 3);
+}
+
 }  // namespace
 }  // namespace unfold::server

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 
@@ -64,6 +65,25 @@ TEST(JobStore, RefusesIdsThatAreNotIds) {
     EXPECT_FALSE(store->read_input(bad)) << bad;
   }
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(JobStore, ListsJobFoldersAndKeepsTheRequestIdentity) {
+  test::TempDir dir;
+  auto store = JobStore::open(dir.path());
+  ASSERT_TRUE(store);
+  const std::string a = new_job_id();
+  const std::string b = new_job_id();
+  const std::vector<std::uint8_t> input = {1, 2, 3};
+  const nlohmann::json request = {{"content_hash", "abc"}, {"idempotency_key", "k"}};
+  ASSERT_TRUE(store->create(a, input, {{"o", 1}}, {{"s", 1}}, request));
+  ASSERT_TRUE(store->create(b, input, {{"o", 2}}, {{"s", 2}}));
+  std::filesystem::create_directories(dir.path() / "not-a-job");
+  std::vector<std::string> expected = {a, b};
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(store->job_ids(), expected);
+  EXPECT_EQ(*store->read_request(a), request);
+  EXPECT_EQ(*store->read_request(b), nlohmann::json::object());
+  EXPECT_EQ(*store->read_options(b), (nlohmann::json{{"o", 2}}));
 }
 
 }  // namespace

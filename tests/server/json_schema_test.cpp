@@ -74,8 +74,9 @@ TEST(JsonSchema, ResolvesRefsToOtherEmbeddedDocuments) {
 }
 
 TEST(ProtoDocuments, AllParseAndEveryRefResolves) {
-  for (const char* path : {"openapi.json", "schemas/options.schema.json", "schemas/job_status.schema.json",
-                           "schemas/error.schema.json", "schemas/metrics.schema.json"}) {
+  for (const char* path :
+       {"openapi.json", "schemas/options.schema.json", "schemas/job_status.schema.json",
+        "schemas/error.schema.json", "schemas/metrics.schema.json", "schemas/job_list.schema.json"}) {
     SCOPED_TRACE(path);
     const std::string_view text = unfold::proto::document(path);
     ASSERT_FALSE(text.empty()) << "not embedded";

@@ -58,7 +58,8 @@ class RoutesTest : public ::testing::Test {
     return eventually([&] { return status_of(id).value("state", "") == state; });
   }
   std::string submit_ok(const std::string& query = "") {
-    auto res = post(fake_glb(), query);
+    // A distinct body each time: identical bodies and options are the same job (content-hash idempotency).
+    auto res = post(fake_glb(20 + distinct_++), query);
     if (!res || res->status != 202) {
       ADD_FAILURE() << "POST failed: " << (res ? res->body : "no response");
       return "";
@@ -77,6 +78,7 @@ class RoutesTest : public ::testing::Test {
   TempDir dir_;
   FakeRunner fake_;
   std::unique_ptr<InProcessServer> server_;
+  std::size_t distinct_ = 0;  //!< makes each submitted body different
 };
 
 TEST_F(RoutesTest, HealthAndOpenApi) {
@@ -105,7 +107,7 @@ TEST_F(RoutesTest, KnownPathWithAnotherMethodIs405WithAllow) {
   start();
   auto put = client().Put("/v1/jobs", fake_glb(), "model/gltf-binary");
   expect_error(put, 405, "method_not_allowed");
-  EXPECT_EQ(put->get_header_value("Allow"), "POST");
+  EXPECT_EQ(put->get_header_value("Allow"), "GET, POST");
   auto post_job = client().Post("/v1/jobs/0123456789abcdef0123456789abcdef", "", "text/plain");
   expect_error(post_job, 405, "method_not_allowed");
   EXPECT_EQ(post_job->get_header_value("Allow"), "GET, DELETE");
@@ -278,13 +280,13 @@ TEST_F(RoutesTest, FullQueueIs503WithRetryAfter) {
   const std::string running = submit_ok();
   ASSERT_TRUE(reaches(running, "running"));
   const std::string queued = submit_ok();
-  auto refused = post(fake_glb());
+  auto refused = post(fake_glb(20 + distinct_++));
   expect_error(refused, 503, "queue_full");
   EXPECT_FALSE(refused->get_header_value("Retry-After").empty());
   EXPECT_EQ(count_job_dirs(dir_.path()), 2u);  // the refused job left nothing behind
   fake_.release();
   ASSERT_TRUE(reaches(queued, "succeeded"));
-  EXPECT_EQ(post(fake_glb())->status, 202);  // room again
+  EXPECT_EQ(post(fake_glb(20 + distinct_++))->status, 202);  // room again
 }
 
 TEST_F(RoutesTest, FailedJobReportsItsErrorAndResultIs409WithIt) {

@@ -156,7 +156,8 @@ TEST_F(ServerBinaryTest, QueuedJobsWaitAndCancel) {
   start({"--workers", "1", "--queue-size", "4"});
   std::vector<std::string> ids;
   for (int i = 0; i < 3; ++i) {
-    auto res = post_file(big);
+    // Different options each time: the same bytes and options would be the same job (idempotency).
+    auto res = post_file(big, "?padding=" + std::to_string(2 + i));
     ASSERT_TRUE(res);
     ASSERT_EQ(res->status, 202) << res->body;
     ids.push_back(body_json(res).value("id", ""));
@@ -188,10 +189,10 @@ TEST_F(ServerBinaryTest, BodyOverTheLimitIs413) {
   EXPECT_EQ(small->status, 202) << small->body;
 }
 
-TEST_F(ServerBinaryTest, SigintCancelsTheRunningJobAndExitsZero) {
+TEST_F(ServerBinaryTest, SigintInterruptsTheRunningJobKeepsItQueuedAndExitsZero) {
   const std::string big = "synthetic/indices_u32.glb";
   UNFOLD_REQUIRE_CORPUS_FILE(big);
-  start({"--workers", "1"}, /*ignore_sigint=*/true);
+  start({"--workers", "1", "--shutdown-grace-s", "0"}, /*ignore_sigint=*/true);
   auto res = post_file(big);
   ASSERT_TRUE(res);
   ASSERT_EQ(res->status, 202) << res->body;
@@ -202,8 +203,8 @@ TEST_F(ServerBinaryTest, SigintCancelsTheRunningJobAndExitsZero) {
   std::ifstream in(dir_.path() / id / "status.json");
   const json persisted = json::parse(in, nullptr, false);
   const std::string state = persisted.value("state", "");
-  // Cancelled by the shutdown, unless the job managed to finish first.
-  EXPECT_TRUE(state == "cancelled" || state == "succeeded") << persisted.dump();
+  // Interrupted by the shutdown (no grace) and kept as queued for the next start, unless it finished first.
+  EXPECT_TRUE(state == "queued" || state == "succeeded") << persisted.dump();
 }
 
 TEST(ServerBinary, SigtermRightAfterStartupIsNotLost) {
