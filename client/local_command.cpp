@@ -1,12 +1,47 @@
 #include <cstdio>
 #include <string>
 
+#include "client/batch.h"
 #include "client/commands.h"
 #include "client/files.h"
-#include "client/progress.h"
 #include "pipeline/pipeline.h"
 
 namespace unfold::cli {
+namespace {
+
+FileOutcome failed(const Error& e) {
+  FileOutcome outcome;
+  outcome.error_code = std::string(errc_name(e.code));
+  const std::string where = e.pointer.empty() ? "" : " (at " + e.pointer + ")";
+  outcome.error_message = outcome.error_code + ": " + e.message + where;
+  if (e.code == Errc::cancelled) outcome.state = "cancelled";
+  return outcome;
+}
+
+// Runs one file through the pipeline; each call owns its RunContext, so files may run on separate threads.
+FileOutcome local_file(const FileJob& file, const JobOptions& options, bool want_summary,
+                       const RunContext::ProgressFn& progress) {
+  auto input = read_file(file.input);
+  if (!input) return failed(input.error());
+  RunContext run(nullptr, progress);
+  JobRequest request{*input, options, resolver_next_to(file.input)};
+  auto result = run_job(request, run);
+  if (!result) return failed(result.error());
+  Status written = write_file(file.output, result->output);
+  if (written && !file.metrics.empty()) {
+    const std::string text = result->metrics.dump(2) + "\n";
+    written =
+        write_file(file.metrics, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+  }
+  if (!written) return failed(written.error());
+  FileOutcome outcome;
+  outcome.state = "succeeded";
+  if (want_summary && result->metrics.is_object() && result->metrics.contains("summary"))
+    outcome.summary = result->metrics["summary"];
+  return outcome;
+}
+
+}  // namespace
 
 int run_local(const Command& command) {
   auto options = parse_job_options(command.options);
@@ -14,33 +49,9 @@ int run_local(const Command& command) {
     std::fprintf(stderr, "unfold: %s\n", options.error().message.c_str());
     return 2;
   }
-  auto input = read_file(command.input);
-  if (!input) {
-    std::fprintf(stderr, "unfold: %s\n", input.error().message.c_str());
-    return 1;
-  }
-  ProgressLine progress(!command.quiet);
-  RunContext run(nullptr, [&progress](std::string_view stage, double f) { progress.update(stage, f); });
-  JobRequest request{*input, *options, resolver_next_to(command.input)};
-  auto result = run_job(request, run);
-  progress.finish();
-  if (!result) {
-    const Error& e = result.error();
-    std::string where = e.pointer.empty() ? "" : " (at " + e.pointer + ")";
-    std::fprintf(stderr, "unfold: %s: %s%s\n", std::string(errc_name(e.code)).c_str(), e.message.c_str(),
-                 where.c_str());
-    return 1;
-  }
-  Status written = write_file(command.output, result->output);
-  if (written && !command.metrics.empty()) {
-    const std::string text = result->metrics.dump(2) + "\n";
-    written = write_file(command.metrics, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
-  }
-  if (!written) {
-    std::fprintf(stderr, "unfold: %s\n", written.error().message.c_str());
-    return 1;
-  }
-  return 0;
+  return run_files(command, [&](const FileJob& file, const RunContext::ProgressFn& progress) {
+    return local_file(file, *options, command.json, progress);
+  });
 }
 
 }  // namespace unfold::cli

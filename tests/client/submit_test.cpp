@@ -6,8 +6,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "support/corpus.h"
 #include "support/server_process.h"
@@ -95,6 +98,66 @@ TEST_F(SubmitTest, UnreachableServerFailsWithOneLine) {
                                (scratch_ / "z.glb").string() + "' --server http://127.0.0.1:9");
   EXPECT_EQ(outcome.exit_code, 1);
   EXPECT_NE(outcome.stderr_text.find("cannot reach"), std::string::npos) << outcome.stderr_text;
+}
+
+TEST_F(SubmitTest, BatchOfTwoWithTwoJobsEqualsLocalBatch) {
+  const std::vector<std::string> rels = {"assets/Duck.glb", "draco/CesiumMan_draco.glb"};
+  for (const auto& rel : rels)
+    if (!corpus::root() || !fs::exists(*corpus::root() / rel)) GTEST_SKIP() << rel << " not found";
+  std::string inputs;
+  for (const auto& rel : rels) inputs.append("'").append((*corpus::root() / rel).string()).append("' ");
+  testing_support::LocalServer server(UNFOLD_SERVER, (scratch_ / "batch_data").string(), {"--workers", "2"});
+  ASSERT_TRUE(server.started());
+  const fs::path json_out = scratch_ / "batch.jsonl";
+  const auto submitted = run_cli("submit " + inputs + "-o '" + (scratch_ / "remote").string() + "' --metrics '" +
+                                 (scratch_ / "remote_m").string() + "' --jobs 2 --json --server " + server.url() +
+                                 " >'" + json_out.string() + "'");
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.stderr_text;
+  const auto local = run_cli("local " + inputs + "-o '" + (scratch_ / "local").string() + "' --jobs 2");
+  ASSERT_EQ(local.exit_code, 0) << local.stderr_text;
+  for (const std::string stem : {"Duck", "CesiumMan_draco"}) {
+    const auto remote_bytes = corpus::read_file(scratch_ / "remote" / (stem + ".glb"));
+    ASSERT_FALSE(remote_bytes.empty()) << stem;
+    EXPECT_EQ(remote_bytes, corpus::read_file(scratch_ / "local" / (stem + ".glb"))) << stem;
+    EXPECT_TRUE(fs::exists(scratch_ / "remote_m" / (stem + ".metrics.json"))) << stem;
+  }
+  // One JSON line per input, each succeeded with a job id and the metrics summary.
+  const auto text = corpus::read_file(json_out);
+  std::istringstream in(std::string(text.begin(), text.end()));
+  std::set<std::string> inputs_seen;
+  for (std::string line; std::getline(in, line);) {
+    const auto object = nlohmann::json::parse(line, nullptr, false);
+    ASSERT_TRUE(object.is_object()) << line;
+    EXPECT_EQ(object.value("state", ""), "succeeded") << line;
+    EXPECT_EQ(object.value("job", "").size(), 32u) << line;
+    EXPECT_TRUE(object.contains("summary") && object["summary"].is_object()) << line;
+    inputs_seen.insert(object.value("input", ""));
+  }
+  EXPECT_EQ(inputs_seen.size(), 2u);
+}
+
+TEST_F(SubmitTest, AFullQueueIsWaitedOutByRetrying) {
+  // One worker and room for one waiting job: most of six simultaneous uploads get 503 + Retry-After at
+  // first; with enough retries every file still gets through.
+  const std::vector<std::string> rels = {"assets/Duck.glb", "assets/Fox.glb", "scans/spot.glb",
+                                         "draco/CesiumMan_draco.glb", "synthetic/strip_and_fan.glb",
+                                         "synthetic/disc_with_holes.glb"};
+  std::string inputs;
+  for (const auto& rel : rels) {
+    if (!corpus::root() || !fs::exists(*corpus::root() / rel)) GTEST_SKIP() << rel << " not found";
+    inputs.append("'").append((*corpus::root() / rel).string()).append("' ");
+  }
+  testing_support::LocalServer server(UNFOLD_SERVER, (scratch_ / "busy_data").string(),
+                                      {"--workers", "1", "--queue-size", "1"});
+  ASSERT_TRUE(server.started());
+  const auto outcome = run_cli("submit " + inputs + "-o '" + (scratch_ / "busy").string() +
+                               "' --jobs 6 --retries 60 --server " + server.url());
+  EXPECT_EQ(outcome.exit_code, 0) << outcome.stderr_text;
+  EXPECT_TRUE(outcome.stderr_text.empty()) << outcome.stderr_text;
+  for (const auto& rel : rels) {
+    const fs::path out = scratch_ / "busy" / (fs::path(rel).stem().string() + ".glb");
+    EXPECT_FALSE(corpus::read_file(out).empty()) << out;
+  }
 }
 
 }  // namespace
