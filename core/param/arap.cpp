@@ -22,31 +22,9 @@ Eigen::Matrix2d closest_rotation(const Eigen::Matrix2d& j) {
   return r;
 }
 
-//! Unknowns: one per used vertex except the pinned one (the first used vertex), which keeps its start UV.
-struct Unknowns {
-  std::vector<std::int64_t> index;  //!< chart vertex -> row, or -1 when pinned or unused
-  std::int64_t count = 0;
-  VertexIndex pin = 0;
-};
-
-Unknowns number_unknowns(const Chart& chart) {
-  const std::vector<char> used = param_detail::used_vertices(chart);
-  Unknowns u;
-  u.index.assign(used.size(), -1);
-  bool pinned = false;
-  for (VertexIndex v = 0; v < used.size(); ++v) {
-    if (!used[v]) continue;
-    if (!pinned)
-      u.pin = v, pinned = true;
-    else
-      u.index[v] = u.count++;
-  }
-  return u;
-}
-
 //! Lower triangle of the cotangent Laplacian sum_t area_t G_t^T G_t restricted to the free vertices.
 Eigen::SparseMatrix<double> laplacian(const Chart& chart, const std::vector<TriangleFrame>& frames,
-                                      const Unknowns& unknowns) {
+                                      const FreeVertices& unknowns) {
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(6 * chart.triangles.size());
   for (std::size_t f = 0; f < chart.triangles.size(); ++f) {
@@ -76,7 +54,7 @@ double local_step(const Chart& chart, const std::vector<TriangleFrame>& frames,
 }
 
 //! The global step: solves L x_c = sum_t area_t G_t^T (row c of R_t) for both coordinates c.
-Status global_step(const Chart& chart, const std::vector<TriangleFrame>& frames, const Unknowns& unknowns,
+Status global_step(const Chart& chart, const std::vector<TriangleFrame>& frames, const FreeVertices& unknowns,
                    const Eigen::SparseMatrix<double>& pinned_coupling,
                    const std::vector<Eigen::Matrix2d>& rotations, SparseSpdSolver& solver,
                    std::vector<Eigen::Vector2d>& uv) {
@@ -98,7 +76,7 @@ Status global_step(const Chart& chart, const std::vector<TriangleFrame>& frames,
 
 //! The Laplacian's column of the pinned vertex (as an unknowns x 1 matrix): its share of every row's rhs.
 Eigen::SparseMatrix<double> pinned_column(const Chart& chart, const std::vector<TriangleFrame>& frames,
-                                          const Unknowns& unknowns) {
+                                          const FreeVertices& unknowns) {
   std::vector<Eigen::Triplet<double>> triplets;
   for (std::size_t f = 0; f < chart.triangles.size(); ++f)
     for (int b = 0; b < 3; ++b) {
@@ -126,7 +104,7 @@ Result<ChartUv> arap_from(const Chart& chart, std::vector<Eigen::Vector2d> start
   double area = 0.0;
   for (const TriangleFrame& f : frames) area += f.area;
   if (!(area > 0.0)) return fail(Errc::unprocessable, "arap: the chart has no area");
-  const Unknowns unknowns = number_unknowns(chart);
+  const FreeVertices unknowns = number_free_vertices(chart);
 
   ChartUv out;
   out.uv = std::move(start);

@@ -63,4 +63,19 @@ Status check_chart_and_uv(const Chart& chart, const std::vector<Eigen::Vector2d>
   return {};
 }
 
+FreeVertices number_free_vertices(const Chart& chart) {
+  const std::vector<char> used = param_detail::used_vertices(chart);
+  FreeVertices free;
+  free.index.assign(used.size(), -1);
+  bool pinned = false;
+  for (VertexIndex v = 0; v < used.size(); ++v) {
+    if (!used[v]) continue;
+    if (!pinned)
+      free.pin = v, pinned = true;
+    else
+      free.index[v] = free.count++;
+  }
+  return free;
+}
+
 }  // namespace unfold

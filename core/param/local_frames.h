@@ -4,6 +4,7 @@
 //! check they share (the generic chart helpers are in chart_util.h). Internal to core/param.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string_view>
 #include <vector>
 
@@ -25,6 +26,16 @@ struct TriangleFrame {
 };
 
 std::vector<TriangleFrame> triangle_frames(const Chart& chart);
+
+//! The unknowns of a free-boundary solve: every used vertex but one, which is pinned (its UV stays where the
+//! start put it) to remove the translation.
+struct FreeVertices {
+  std::vector<std::int64_t> index;  //!< chart vertex -> unknown number, or -1 when pinned or unused
+  std::int64_t count = 0;           //!< number of unknowns
+  VertexIndex pin = 0;              //!< the pinned vertex: the first used one
+};
+
+FreeVertices number_free_vertices(const Chart& chart);
 
 //! The 2x2 Jacobian [du/dx du/dy; dv/dx dv/dy] of the UV map on triangle t.
 inline Eigen::Matrix2d jacobian(const TriangleFrame& frame, const Triangle& t,

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 
+#include "param/chart_util.h"
 #include "param/sparse_solver.h"
 
 namespace unfold {
@@ -37,40 +38,6 @@ struct Edge {
   int count = 0;  //!< triangles using the edge: 1 on the boundary
   Real cot = 0, area = 0;
 };
-
-Status check_chart(const Chart& chart) {
-  if (chart.triangles.empty()) return fail(Errc::invalid_argument, "lscm: the chart has no triangles");
-  const std::size_t n = chart.positions.size();
-  for (const Triangle& t : chart.triangles)
-    for (VertexIndex v : t)
-      if (v >= n) return fail(Errc::invalid_argument, "lscm: a triangle index is out of range");
-  for (const Eigen::Vector3d& p : chart.positions)
-    if (!p.allFinite()) return fail(Errc::unprocessable, "lscm: the chart has a non-finite position");
-  return {};
-}
-
-//! One triangle laid out isometrically: its longest edge on the u axis, counter-clockwise.
-ChartUv place_single_triangle(const Chart& chart) {
-  ChartUv out;
-  out.uv.assign(chart.positions.size(), Eigen::Vector2d::Zero());
-  const Triangle& t = chart.triangles.front();
-  int base = 0;
-  double longest = -1.0;
-  for (int k = 0; k < 3; ++k) {
-    const double len = (chart.positions[t[(k + 1) % 3]] - chart.positions[t[k]]).norm();
-    if (len > longest) longest = len, base = k;
-  }
-  const VertexIndex a = t[base], b = t[(base + 1) % 3], c = t[(base + 2) % 3];
-  out.uv[a] = Eigen::Vector2d::Zero();
-  if (longest > 0.0) {
-    const Eigen::Vector3d e = (chart.positions[b] - chart.positions[a]) / longest;
-    const Eigen::Vector3d f = chart.positions[c] - chart.positions[a];
-    out.uv[b] = Eigen::Vector2d(longest, 0.0);
-    out.uv[c] = Eigen::Vector2d(f.dot(e), f.cross(e).norm());
-  }
-  out.iterations = 1;
-  return out;
-}
 
 //! The weights of edge (corner k+1 -> corner k+2) of triangle t in the conformal energy E_D - A (Dirichlet
 //! energy minus signed UV area), with the cotangent weights of the 3D triangle. A needle triangle gets its
@@ -233,31 +200,15 @@ Result<double> solve_refined(const std::vector<Edge>& edges, const System& s, st
   return rhs_norm > 0 ? last / rhs_norm : last;
 }
 
-//! Scales the UVs so that the UV area of the triangles equals their 3D area.
-void normalize_area(const Chart& chart, std::vector<Eigen::Vector2d>& uv) {
-  double area2 = 0.0, area3 = 0.0;
-  for (const Triangle& t : chart.triangles) {
-    const Eigen::Vector2d a = uv[t[1]] - uv[t[0]], b = uv[t[2]] - uv[t[0]];
-    area2 += 0.5 * std::abs(a.x() * b.y() - a.y() * b.x());
-    area3 += 0.5 * (chart.positions[t[1]] - chart.positions[t[0]])
-                       .cross(chart.positions[t[2]] - chart.positions[t[0]])
-                       .norm();
-  }
-  if (!(area2 > 0.0) || !(area3 > 0.0)) return;
-  const double k = std::sqrt(area3 / area2);
-  for (Eigen::Vector2d& p : uv) p *= k;
-}
-
 }  // namespace
 
 Result<ChartUv> lscm(const Chart& chart, const LscmOptions& options, RunContext& run) {
-  UNFOLD_RETURN_IF_ERROR(check_chart(chart));
+  UNFOLD_RETURN_IF_ERROR(param_detail::check_chart_input(chart, "lscm"));
   UNFOLD_RETURN_IF_ERROR(run.check());
-  if (chart.triangles.size() == 1) return place_single_triangle(chart);
+  if (chart.triangles.size() == 1) return param_detail::place_single_triangle(chart);
 
   const std::size_t n = chart.positions.size();
-  std::vector<char> used(n, 0);
-  for (const Triangle& t : chart.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
+  const std::vector<char> used = param_detail::used_vertices(chart);
   const std::vector<Edge> edges = collect_edges(chart);
   auto pins = choose_pins(chart, edges, used);
   if (!pins) return std::unexpected(pins.error());
@@ -279,7 +230,7 @@ Result<ChartUv> lscm(const Chart& chart, const LscmOptions& options, RunContext&
   out.uv.resize(n);
   for (std::size_t v = 0; v < n; ++v)
     out.uv[v] = Eigen::Vector2d(static_cast<double>(x[2 * v]), static_cast<double>(x[2 * v + 1]));
-  if (options.preserve_area) normalize_area(chart, out.uv);
+  if (options.preserve_area) param_detail::normalize_area(chart, out.uv);
   for (const Eigen::Vector2d& p : out.uv)
     if (!p.allFinite()) return fail(Errc::unprocessable, "lscm: non-finite UVs");
   return out;

@@ -74,36 +74,13 @@ class RefactoringSolver {
   bool analyzed_ = false;
 };
 
-//! Two unknowns (u, v interleaved) per used vertex except the pinned one (the first used vertex).
-struct Unknowns {
-  std::vector<std::int64_t>
-      slot;                //!< chart vertex -> slot (rows 2 slot, 2 slot + 1), or -1 when pinned/unused
-  std::int64_t count = 0;  //!< number of slots
-  VertexIndex pin = 0;
-};
-
-Unknowns number_unknowns(const Chart& chart) {
-  const std::vector<char> used = param_detail::used_vertices(chart);
-  Unknowns u;
-  u.slot.assign(used.size(), -1);
-  bool pinned = false;
-  for (VertexIndex v = 0; v < used.size(); ++v) {
-    if (!used[v]) continue;
-    if (!pinned)
-      u.pin = v, pinned = true;
-    else
-      u.slot[v] = u.count++;
-  }
-  return u;
-}
-
 //! The lower triangle's sparsity pattern (all entries zero): a full 2x2 block for every edge and vertex.
-Eigen::SparseMatrix<double> pattern(const Chart& chart, const Unknowns& unknowns) {
+Eigen::SparseMatrix<double> pattern(const Chart& chart, const FreeVertices& unknowns) {
   std::vector<std::uint64_t> keys;
   keys.reserve(3 * chart.triangles.size());
   for (const Triangle& t : chart.triangles)
     for (int k = 0; k < 3; ++k) {
-      const std::int64_t a = unknowns.slot[t[k]], b = unknowns.slot[t[(k + 1) % 3]];
+      const std::int64_t a = unknowns.index[t[k]], b = unknowns.index[t[(k + 1) % 3]];
       if (a < 0 || b < 0) continue;
       const auto hi = static_cast<std::uint64_t>(std::max(a, b)),
                  lo = static_cast<std::uint64_t>(std::min(a, b));
@@ -170,7 +147,7 @@ Proxy reweight(const Eigen::Matrix2d& j) {
 
 //! The global step's normal equations: for every triangle, area * M_jm * (G^T G) blocks and
 //! area * G^T (M R)^T on the right; the pinned vertex's blocks move to the right-hand side.
-void assemble(const Chart& chart, const std::vector<TriangleFrame>& frames, const Unknowns& unknowns,
+void assemble(const Chart& chart, const std::vector<TriangleFrame>& frames, const FreeVertices& unknowns,
               const std::vector<Eigen::Vector2d>& uv, Eigen::SparseMatrix<double>& lower,
               Eigen::VectorXd& rhs) {
   std::fill(lower.valuePtr(), lower.valuePtr() + lower.nonZeros(), 0.0);
@@ -184,11 +161,11 @@ void assemble(const Chart& chart, const std::vector<TriangleFrame>& frames, cons
     const Eigen::Matrix3d k = frame.area * frame.grad.transpose() * frame.grad;
     const Eigen::Matrix2d mr = frame.area * proxy.metric * proxy.rotation;
     for (int a = 0; a < 3; ++a) {
-      const std::int64_t ia = unknowns.slot[t[a]];
+      const std::int64_t ia = unknowns.index[t[a]];
       if (ia < 0) continue;
       rhs.segment<2>(2 * ia) += mr * frame.grad.col(a);
       for (int b = 0; b < 3; ++b) {
-        const std::int64_t ib = unknowns.slot[t[b]];
+        const std::int64_t ib = unknowns.index[t[b]];
         const Eigen::Matrix2d block = k(a, b) * proxy.metric;
         if (ib < 0) {
           if (t[b] == unknowns.pin) rhs.segment<2>(2 * ia) -= block * pin;
@@ -238,7 +215,7 @@ double max_step(const Chart& chart, const std::vector<TriangleFrame>& frames,
 }
 
 //! One SLIM iteration. Returns the new energy (== `current` when no step lowered it).
-Result<double> iterate(const Chart& chart, const std::vector<TriangleFrame>& frames, const Unknowns& unknowns,
+Result<double> iterate(const Chart& chart, const std::vector<TriangleFrame>& frames, const FreeVertices& unknowns,
                        RefactoringSolver& solver, Eigen::SparseMatrix<double>& lower,
                        std::vector<Eigen::Vector2d>& uv, double current) {
   Eigen::VectorXd rhs;
@@ -249,7 +226,7 @@ Result<double> iterate(const Chart& chart, const std::vector<TriangleFrame>& fra
   if (!x->allFinite()) return fail(Errc::unprocessable, "slim: the solve produced non-finite UVs");
   std::vector<Eigen::Vector2d> d(uv.size(), Eigen::Vector2d::Zero());
   for (VertexIndex v = 0; v < uv.size(); ++v)
-    if (const std::int64_t s = unknowns.slot[v]; s >= 0) d[v] = x->segment<2>(2 * s) - uv[v];
+    if (const std::int64_t s = unknowns.index[v]; s >= 0) d[v] = x->segment<2>(2 * s) - uv[v];
 
   double t = std::min(1.0, kSafeFraction * max_step(chart, frames, uv, d));
   std::vector<Eigen::Vector2d> trial(uv.size());
@@ -286,7 +263,7 @@ Result<ChartUv> slim_from(const Chart& chart, std::vector<Eigen::Vector2d> start
   for (const TriangleFrame& f : frames) area += f.area;
   if (!(area > 0.0)) return fail(Errc::unprocessable, "slim: the chart has no area");
   UNFOLD_RETURN_IF_ERROR(check_start(chart, frames, start));
-  const Unknowns unknowns = number_unknowns(chart);
+  const FreeVertices unknowns = number_free_vertices(chart);
 
   ChartUv out;
   out.uv = std::move(start);

@@ -95,7 +95,7 @@ TEST_F(SubmitTest, UnreachableServerFailsWithOneLine) {
   if (!corpus::root()) GTEST_SKIP() << "no corpus";
   // Port 9 (discard) on loopback: nothing listens there in a test sandbox.
   const auto outcome = run_cli("submit '" + (*corpus::root() / "assets/Duck.glb").string() + "' -o '" +
-                               (scratch_ / "z.glb").string() + "' --server http://127.0.0.1:9");
+                               (scratch_ / "z.glb").string() + "' --server http://127.0.0.1:9 --retries 0");
   EXPECT_EQ(outcome.exit_code, 1);
   EXPECT_NE(outcome.stderr_text.find("cannot reach"), std::string::npos) << outcome.stderr_text;
 }

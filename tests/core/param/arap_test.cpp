@@ -20,110 +20,21 @@
 #include "segment/segment.h"
 #include "support/corpus.h"
 #include "support/fixtures.h"
+#include "unfold_test_meshes.h"
 
 namespace unfold {
 namespace {
 
-Chart to_chart(const TriangleMesh& mesh) {
-  Chart c;
-  c.positions = mesh.positions;
-  c.triangles = mesh.triangles;
-  for (VertexIndex v = 0; v < mesh.positions.size(); ++v) c.to_mesh_vertex.push_back(v);
-  for (FaceIndex f = 0; f < mesh.triangles.size(); ++f) c.to_mesh_face.push_back(f);
-  return c;
-}
+using test_meshes::to_chart;
+using test_meshes::hash_unit;
+using test_meshes::jittered_plane;
+using test_meshes::signed_area;
+using test_meshes::area3;
+using test_meshes::l2_stretch;
+using test_meshes::edge_length_error;
+using test_meshes::mean_abs_log_area_ratio;
+using test_meshes::corpus_disc;
 
-//! A deterministic value in [-1, 1) from an integer (splitmix64).
-double hash_unit(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  x ^= x >> 31;
-  return static_cast<double>(x >> 11) / 4503599627370496.0 - 1.0;
-}
-
-//! grid_plane over [0,2]x[0,1] with interior vertices moved by up to 20 % of a cell.
-TriangleMesh jittered_plane(int n, int m) {
-  TriangleMesh mesh = fixtures::grid_plane(n, m, 2.0, 1.0);
-  const double dx = 2.0 / n, dy = 1.0 / m;
-  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-    Eigen::Vector3d& p = mesh.positions[v];
-    if (p.x() < 1e-12 || p.x() > 2.0 - 1e-12 || p.y() < 1e-12 || p.y() > 1.0 - 1e-12) continue;
-    p.x() += 0.2 * dx * hash_unit(2 * v);
-    p.y() += 0.2 * dy * hash_unit(2 * v + 1);
-  }
-  return mesh;
-}
-
-double signed_area(const std::vector<Eigen::Vector2d>& uv, const Triangle& t) {
-  const Eigen::Vector2d a = uv[t[1]] - uv[t[0]], b = uv[t[2]] - uv[t[0]];
-  return 0.5 * (a.x() * b.y() - a.y() * b.x());
-}
-
-double area3(const Chart& c, const Triangle& t) {
-  return 0.5 * (c.positions[t[1]] - c.positions[t[0]]).cross(c.positions[t[2]] - c.positions[t[0]]).norm();
-}
-
-//! Sander's L2 stretch with the UVs normalised so that the UV area equals the 3D area (uvjudge's definition).
-double l2_stretch(const Chart& c, const std::vector<Eigen::Vector2d>& uv) {
-  double sum_a2 = 0.0, sum_a3 = 0.0, sum = 0.0;
-  for (const Triangle& t : c.triangles) {
-    const Eigen::Vector2d &q1 = uv[t[0]], &q2 = uv[t[1]], &q3 = uv[t[2]];
-    const Eigen::Vector3d &p1 = c.positions[t[0]], &p2 = c.positions[t[1]], &p3 = c.positions[t[2]];
-    const double a2 = signed_area(uv, t), a3 = area3(c, t);
-    const Eigen::Vector3d ss =
-        (p1 * (q2.y() - q3.y()) + p2 * (q3.y() - q1.y()) + p3 * (q1.y() - q2.y())) / (2 * a2);
-    const Eigen::Vector3d st =
-        (p1 * (q3.x() - q2.x()) + p2 * (q1.x() - q3.x()) + p3 * (q2.x() - q1.x())) / (2 * a2);
-    const double a = ss.dot(ss), b = ss.dot(st), cc = st.dot(st);
-    const double big2 = 0.5 * (a + cc + std::sqrt((a - cc) * (a - cc) + 4 * b * b));
-    const double small = (a3 / std::abs(a2)) / std::sqrt(big2);
-    sum += 0.5 * (big2 + small * small) * a3;
-    sum_a2 += std::abs(a2);
-    sum_a3 += a3;
-  }
-  return std::sqrt(sum / sum_a3 * (sum_a2 / sum_a3));
-}
-
-//! Max relative deviation of UV edge lengths from the 3D ones (no rescaling).
-double edge_length_error(const Chart& c, const std::vector<Eigen::Vector2d>& uv) {
-  double worst = 0.0;
-  for (const Triangle& t : c.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const VertexIndex i = t[k], j = t[(k + 1) % 3];
-      const double l3 = (c.positions[i] - c.positions[j]).norm();
-      worst = std::max(worst, std::abs((uv[i] - uv[j]).norm() - l3) / l3);
-    }
-  return worst;
-}
-
-//! uvjudge's area.meanAbsLogRatio: sum |ln r| A3 / sum A3, r = (|A2| / sum |A2|) / (A3 / sum A3).
-double mean_abs_log_area_ratio(const Chart& c, const std::vector<Eigen::Vector2d>& uv) {
-  double sum2 = 0.0, sum3 = 0.0;
-  for (const Triangle& t : c.triangles) sum2 += std::abs(signed_area(uv, t)), sum3 += area3(c, t);
-  double acc = 0.0;
-  for (const Triangle& t : c.triangles) {
-    const double r = (std::abs(signed_area(uv, t)) / sum2) / (area3(c, t) / sum3);
-    acc += std::abs(std::log(r)) * area3(c, t);
-  }
-  return acc / sum3;
-}
-
-//! The whole (non-degenerate part of a) single-primitive corpus mesh as one chart, or nullopt when it is not
-//! a disc.
-std::optional<Chart> corpus_disc(const std::string& relative_path) {
-  const std::vector<std::uint8_t> bytes = corpus::read(relative_path);
-  auto scene = read_scene(bytes, {});
-  if (!scene || scene->primitives.size() != 1) return std::nullopt;
-  RunContext run;
-  auto topology = build_topology(scene->primitives[0].mesh_data, run);
-  if (!topology) return std::nullopt;
-  std::vector<FaceIndex> faces;
-  for (FaceIndex f = 0; f < topology->faces.size(); ++f)
-    if (!topology->degenerate[f]) faces.push_back(f);
-  if (!is_disc(*topology, faces)) return std::nullopt;
-  return make_chart(*topology, faces);
-}
 
 ChartUv run_arap(const Chart& chart, ArapOptions options = {}) {
   RunContext run;

@@ -1,5 +1,5 @@
 #pragma once
-// Meshes and measures shared by the tests of the fixed-boundary methods and SCP: charts from fixtures,
+// Meshes and measures shared by the tests of the parameterization methods: charts from fixtures,
 // strongly jittered and spiky discs, signed UV areas, an independent L2 stretch and conformal energy.
 
 #include <Eigen/Geometry>
@@ -7,9 +7,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
+#include "io/scene.h"
 #include "mesh/chart.h"
+#include "mesh/topology.h"
+#include "segment/segment.h"
+#include "support/corpus.h"
 #include "support/fixtures.h"
 
 namespace unfold::test_meshes {
@@ -124,7 +130,7 @@ inline double conformal_energy(const Chart& c, const std::vector<Eigen::Vector2d
 }
 
 //! Max relative deviation of UV edge lengths from `scale` times the 3D ones.
-inline double edge_length_error(const Chart& c, const std::vector<Eigen::Vector2d>& uv, double scale) {
+inline double edge_length_error(const Chart& c, const std::vector<Eigen::Vector2d>& uv, double scale = 1.0) {
   double worst = 0.0;
   for (const Triangle& t : c.triangles)
     for (int k = 0; k < 3; ++k) {
@@ -146,6 +152,47 @@ inline TriangleMesh annulus(int n) {
   }
   mesh.triangles = kept;
   return mesh;
+}
+
+//! grid_plane over [0,2]x[0,1] with interior vertices moved by up to 20 % of a cell.
+inline TriangleMesh jittered_plane(int n, int m) {
+  TriangleMesh mesh = fixtures::grid_plane(n, m, 2.0, 1.0);
+  const double dx = 2.0 / n, dy = 1.0 / m;
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    Eigen::Vector3d& p = mesh.positions[v];
+    if (p.x() < 1e-12 || p.x() > 2.0 - 1e-12 || p.y() < 1e-12 || p.y() > 1.0 - 1e-12) continue;
+    p.x() += 0.2 * dx * hash_unit(2 * v);
+    p.y() += 0.2 * dy * hash_unit(2 * v + 1);
+  }
+  return mesh;
+}
+
+//! uvjudge's area.meanAbsLogRatio: sum |ln r| A3 / sum A3, r = (|A2| / sum |A2|) / (A3 / sum A3).
+inline double mean_abs_log_area_ratio(const Chart& c, const std::vector<Eigen::Vector2d>& uv) {
+  double sum2 = 0.0, sum3 = 0.0;
+  for (const Triangle& t : c.triangles) sum2 += std::abs(signed_area(uv, t)), sum3 += area3(c, t);
+  double acc = 0.0;
+  for (const Triangle& t : c.triangles) {
+    const double r = (std::abs(signed_area(uv, t)) / sum2) / (area3(c, t) / sum3);
+    acc += std::abs(std::log(r)) * area3(c, t);
+  }
+  return acc / sum3;
+}
+
+//! The whole (non-degenerate part of a) single-primitive corpus mesh as one chart, or nullopt when it is not
+//! a disc.
+inline std::optional<Chart> corpus_disc(const std::string& relative_path) {
+  const std::vector<std::uint8_t> bytes = corpus::read(relative_path);
+  auto scene = read_scene(bytes, {});
+  if (!scene || scene->primitives.size() != 1) return std::nullopt;
+  RunContext run;
+  auto topology = build_topology(scene->primitives[0].mesh_data, run);
+  if (!topology) return std::nullopt;
+  std::vector<FaceIndex> faces;
+  for (FaceIndex f = 0; f < topology->faces.size(); ++f)
+    if (!topology->degenerate[f]) faces.push_back(f);
+  if (!is_disc(*topology, faces)) return std::nullopt;
+  return make_chart(*topology, faces);
 }
 
 }  // namespace unfold::test_meshes
