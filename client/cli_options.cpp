@@ -11,6 +11,7 @@ namespace {
 const std::map<std::string_view, std::string> kOptionFlags = {
     {"--method", "method"}, {"--boundary", "boundary"}, {"--resolution", "resolution"},
     {"--padding", "padding"}, {"--uv-set", "uv_set"},  {"--format", "format"},
+    {"--rotation", "rotation"}, {"--mip-levels", "mip_levels"}, {"--block-align", "block_align"},
 };
 
 // A whole decimal integer in [low, high].
@@ -89,6 +90,10 @@ Job options (the same names and ranges as the HTTP API, see proto/schemas/option
   --boundary SHAPE     circle (default) or square: the fixed boundary of tutte, floater and harmonic
   --resolution N       atlas resolution in texels, 16..8192 (default 1024)
   --padding N          empty texels between charts and from the border, 0..64 (default 2)
+  --rotation MODE      turns the packer may give charts: none, 90 (0/90 degrees), any (default; 16 angles
+                       plus the minimum-area-box angle)
+  --mip-levels N       keep charts `padding` apart down to mip level N, 0..8 (default 0; origins on 2^N)
+  --block-align BOOL   true: chart origins on 4x4 texel blocks (default false)
   --uv-set auto|N      write the UVs to TEXCOORD_N; auto = the first free set (default auto)
   --format glb|gltf    output container (default glb; gltf embeds the buffer as a data URI)
 

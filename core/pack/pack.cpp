@@ -6,6 +6,7 @@
 #include <string>
 
 #include "pack/min_area_box.h"
+#include "pack/raster_pack.h"
 #include "pack/skyline.h"
 
 namespace unfold {
@@ -106,7 +107,7 @@ Eigen::Vector2d Placement::apply(const Eigen::Vector2d& uv, double scale) const 
   return scale * turned + translation;
 }
 
-Result<PackResult> pack(const std::vector<PackChart>& charts, const PackOptions& options, RunContext& run) {
+Result<PackResult> pack_boxes(const std::vector<PackChart>& charts, const PackOptions& options, RunContext& run) {
   UNFOLD_RETURN_IF_ERROR(check_input(charts, options));
   if (charts.empty()) return PackResult{};
 
@@ -156,6 +157,40 @@ Result<PackResult> pack(const std::vector<PackChart>& charts, const PackOptions&
                                          " charts fit in the atlas only at zero size (too many charts for the "
                                          "resolution and padding)");
   return finish(p, lo, best);
+}
+
+namespace {
+
+bool rasterizable(const std::vector<PackChart>& charts) {
+  if (charts.empty() || charts.size() > kMaxRasterCharts) return false;
+  return std::all_of(charts.begin(), charts.end(), [](const PackChart& c) { return !c.triangles.empty(); });
+}
+
+Status check_triangles(const std::vector<PackChart>& charts) {
+  for (const PackChart& c : charts)
+    for (const auto& t : c.triangles)
+      for (std::uint32_t v : t)
+        if (v >= c.points.size()) return fail(Errc::invalid_argument, "pack: a chart triangle index is out of range");
+  return {};
+}
+
+}  // namespace
+
+Result<PackResult> pack(const std::vector<PackChart>& charts, const PackOptions& options, RunContext& run) {
+  UNFOLD_RETURN_IF_ERROR(check_input(charts, options));
+  UNFOLD_RETURN_IF_ERROR(check_triangles(charts));
+  if (options.mip_levels < 0 || options.mip_levels > 8)
+    return fail(Errc::invalid_argument, "pack: mip_levels must be 0..8", "/mip_levels");
+  PackOptions boxes = options;  // the box packer keeps the mip-level gap as a wider padding
+  boxes.padding = raster_gap(options);
+  if (options.resolution <= 2 * boxes.padding + 1) boxes.padding = options.padding;
+  auto by_box = pack_boxes(charts, boxes, run);
+  if (!rasterizable(charts)) return by_box;
+  // The box layout's scale is nearly always feasible for the shapes: the raster search starts there.
+  const double start = by_box ? by_box->scale * options.resolution : 0.0;
+  auto packed = raster_pack(charts, options, start, run);
+  if (packed || packed.error().code != Errc::unprocessable) return packed;
+  return by_box;
 }
 
 }  // namespace unfold

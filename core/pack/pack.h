@@ -1,6 +1,8 @@
 #pragma once
 //! Packing: place flattened charts in the unit square, `padding` texels apart and from the border.
 
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -10,14 +12,30 @@
 
 namespace unfold {
 
+//! Which turns the raster packer may give a chart.
+enum class PackRotation {
+  none,     //!< charts keep their orientation
+  quarter,  //!< 0 or 90 degrees ("90")
+  any,      //!< 16 angles plus the minimum-area-box angle and its quarter turn
+};
+
 struct PackOptions {
   int resolution = 1024;  //!< texels along one side of the atlas; padding is measured at this resolution
   int padding = 2;        //!< empty texels kept between charts and between a chart and the border
+  PackRotation rotation = PackRotation::any;  //!< turns tried by the raster packer (the box packer always
+                                              //!< turns charts onto their minimum-area box)
+  int mip_levels = 0;  //!< 0..8: charts stay `padding` texels apart down to this mip level (the gap becomes
+                       //!< (padding+1) * 2^mip_levels - 1 texels, border padding * 2^mip_levels, origins on
+                       //!< multiples of 2^mip_levels)
+  bool block_align = false;  //!< chart origins on 4x4 texel blocks (block-compressed textures)
 };
 
-//! One chart to place: its UV points in 3D length units (all charts at one common scale).
+//! One chart to place: its UV points in 3D length units (all charts at one common scale), and its triangles
+//! (indices into `points`). With triangles on every chart the packer places the charts' rasterized shapes;
+//! charts given as points only are packed by their minimum-area boxes.
 struct PackChart {
   std::vector<Eigen::Vector2d> points;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
 };
 
 //! uv' = scale * R(rotation) * uv + translation, the same scale for every chart.
@@ -30,11 +48,23 @@ struct Placement {
 struct PackResult {
   std::vector<Placement> placements;  //!< one per input chart, same order
   double scale = 1.0;                 //!< common scale from chart units to UV units
-  double efficiency = 0.0;            //!< sum of placed bounding-box areas over the unit square (packer's view)
+  double efficiency = 0.0;  //!< packer's view: placed triangle area (raster packer) or bounding-box area (box
+                            //!< packer) over the unit square
+  bool raster = false;      //!< true when the raster packer placed the charts
 };
 
-//! Rotates each chart to its minimum-area bounding box, then places the boxes with a skyline packer,
-//! choosing the largest common scale that fits. Deterministic. Precondition: resolution > 2*padding + 1.
+//! Places the charts with the raster packer (pack/raster_pack.h) when every chart has triangles and there are
+//! at most kMaxRasterCharts of them, else with the box packer. Deterministic.
+//! Precondition: resolution > 2*padding + 1.
 Result<PackResult> pack(const std::vector<PackChart>& charts, const PackOptions& options, RunContext& run);
+
+//! Rotates each chart to its minimum-area bounding box, then places the boxes with a skyline packer,
+//! choosing the largest common scale that fits. Ignores rotation, mip_levels and block_align.
+Result<PackResult> pack_boxes(const std::vector<PackChart>& charts, const PackOptions& options, RunContext& run);
+
+//! Above this many charts pack() uses the box packer: the raster packer rescans its coverage bitmap for
+//! every chart (about 0.2 s for 100 charts, 0.55 s for 250, 10 s for 2000 at resolution 1024), which must not
+//! dominate a job; until it remembers free space between placements, only small atlases get it.
+inline constexpr std::size_t kMaxRasterCharts = 64;
 
 }  // namespace unfold

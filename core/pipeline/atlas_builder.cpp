@@ -1,8 +1,11 @@
 #include "pipeline/atlas_builder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <variant>
 #include <vector>
 
 #include "metrics/metrics.h"
@@ -50,6 +53,36 @@ std::uint64_t* gate_failure(const Chart& chart, const Result<ChartUv>& uv, const
   return nullptr;
 }
 
+//! Charts with at least this many faces whose boundary is longer than kRaggedBoundary * sqrt(faces) edges
+//! are split before they are unfolded: on dense noisy scans nearly all of them (102 of 107 on a 2M-triangle
+//! noisy sphere) overlap themselves under a free-boundary method and would be split after a wasted solve. A
+//! round chart's boundary is about 2.5 sqrt(faces) edges, a square grid's about 2.9 sqrt(faces).
+constexpr std::size_t kPresplitFaces = 8192;
+constexpr double kRaggedBoundary = 10.0;
+
+// True when a big chart's boundary is ragged enough to be split before unfolding. `faces` is sorted.
+bool presplit(const Topology& topology, const std::vector<FaceIndex>& faces, const MethodOptions& method) {
+  if (faces.size() < kPresplitFaces || fixes_boundary(method)) return false;
+  std::size_t boundary = 0;
+  for (FaceIndex f : faces)
+    for (FaceIndex g : topology.neighbor[f])
+      boundary += g == kNone || !std::binary_search(faces.begin(), faces.end(), g);
+  return double(boundary) > kRaggedBoundary * std::sqrt(double(faces.size()));
+}
+
+// The fallback chain's flip-free step: when LSCM flipped a chart, SLIM (locally injective by construction) may
+// unfold it whole instead of splitting it. Returns the SLIM unfolding when it passes the gate.
+std::optional<ChartUv> slim_fallback(const Chart& chart, const MethodOptions& method, RunContext& run,
+                                     GateReport& report) {
+  if (!std::holds_alternative<LscmOptions>(method)) return std::nullopt;
+  const MethodOptions slim_method = SlimOptions{};
+  Result<ChartUv> uv = parameterize(chart, slim_method, run);
+  GateReport ignored;
+  if (!uv || gate_failure(chart, uv, slim_method, ignored)) return std::nullopt;
+  ++report.fallback_slim;
+  return std::move(*uv);
+}
+
 // Flattens every chart; a chart that fails the gate is split and its parts retried. Work is a stack so the
 // output order is a deterministic depth-first order of the segmentation's charts.
 Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas atlas, const MethodOptions& method,
@@ -63,11 +96,25 @@ Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas at
     UNFOLD_RETURN_IF_ERROR(run.check());
     std::vector<FaceIndex> faces = std::move(work.back());
     work.pop_back();
+    if (std::is_sorted(faces.begin(), faces.end()) && presplit(topology, faces, method)) {
+      ++report.presplit_ragged;
+      auto parts = split_chart(topology, faces, run);
+      if (!parts) return std::unexpected(parts.error());
+      for (auto it = parts->rbegin(); it != parts->rend(); ++it) work.push_back(std::move(*it));
+      continue;
+    }
     Chart chart = make_chart(topology, faces);
     Result<ChartUv> uv = parameterize(chart, method, run);
     if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout))
       return std::unexpected(uv.error());
     std::uint64_t* failure = gate_failure(chart, uv, method, report);
+    if (failure == &report.split_flipped) {
+      UNFOLD_RETURN_IF_ERROR(run.check());
+      if (auto rescued = slim_fallback(chart, method, run, report)) {
+        uv = std::move(*rescued);
+        failure = nullptr;
+      }
+    }
     if (failure && faces.size() > 1) {
       ++*failure;
       auto parts = split_chart(topology, faces, run);
@@ -156,6 +203,7 @@ Result<PrimitiveAtlas> build_atlas(const TriangleMesh& mesh, const JobOptions& o
   if (!charts.empty()) {
     std::vector<PackChart> boxes(charts.size());
     for (std::size_t c = 0; c < charts.size(); ++c) boxes[c].points = charts[c].uv.uv;
+    for (std::size_t c = 0; c < charts.size(); ++c) boxes[c].triangles = charts[c].chart.triangles;
     auto placed = pack(boxes, options.pack, run);
     if (!placed) return std::unexpected(placed.error());
     packed = std::move(*placed);

@@ -13,11 +13,19 @@ namespace {
 using nlohmann::json;
 
 constexpr int kMinResolution = 16, kMaxResolution = 8192;
-constexpr int kMaxPadding = 64, kMaxUvSet = 7;
+constexpr int kMaxPadding = 64, kMaxUvSet = 7, kMaxMipLevels = 8;
+
+//! `text` with invalid UTF-8 replaced (U+FFFD) and control characters escaped, so error messages stay
+//! serializable as JSON (query keys and values arrive as arbitrary bytes).
+std::string utf8_safe(std::string_view text) {
+  const std::string quoted = json(std::string(text)).dump(-1, ' ', false, json::error_handler_t::replace);
+  return quoted.substr(1, quoted.size() - 2);
+}
 
 std::unexpected<Error> bad_option(std::string_view key, std::string_view expected, const json& got) {
   return fail(Errc::invalid_argument,
-              "option '" + std::string(key) + "' must be " + std::string(expected) + ", got " + got.dump());
+              "option '" + std::string(key) + "' must be " + std::string(expected) + ", got " +
+                  got.dump(-1, ' ', false, json::error_handler_t::replace));  // values may be invalid UTF-8
 }
 
 Result<int> integer_in(const json& value, std::string_view key, int lo, int hi) {
@@ -31,7 +39,7 @@ Result<int> integer_in(const json& value, std::string_view key, int lo, int hi) 
 Status parse_method(const json& value, JobOptions& options) {
   if (!value.is_string()) return bad_option("method", "a method name such as \"lscm\"", value);
   auto method = method_from_name(value.get<std::string>());
-  if (!method) return std::unexpected(method.error());
+  if (!method) return fail(method.error().code, utf8_safe(method.error().message));  // echoes the name
   options.method = *method;
   return {};
 }
@@ -97,11 +105,44 @@ Status parse_format(const json& value, JobOptions& options) {
   return {};
 }
 
+Status parse_rotation(const json& value, JobOptions& options) {
+  if (value == "none") options.pack.rotation = PackRotation::none;
+  else if (value == "90") options.pack.rotation = PackRotation::quarter;
+  else if (value == "any") options.pack.rotation = PackRotation::any;
+  else return bad_option("rotation", "\"none\", \"90\" or \"any\"", value);
+  return {};
+}
+
+Status parse_block_align(const json& value, JobOptions& options) {
+  if (value.is_boolean()) options.pack.block_align = value.get<bool>();
+  else if (value == "true" || value == "1") options.pack.block_align = true;
+  else if (value == "false" || value == "0") options.pack.block_align = false;
+  else return bad_option("block_align", "true or false", value);
+  return {};
+}
+
+const char* rotation_name(PackRotation rotation) {
+  switch (rotation) {
+    case PackRotation::none: return "none";
+    case PackRotation::quarter: return "90";
+    case PackRotation::any: break;
+  }
+  return "any";
+}
+
 Status parse_key(const std::string& key, const json& value, JobOptions& options, MethodSpecific& specific) {
   if (key == "method") return parse_method(value, options);
   if (key == "boundary") return parse_boundary(value, specific);
   if (key == "uv_set") return parse_uv_set(value, options);
   if (key == "format") return parse_format(value, options);
+  if (key == "rotation") return parse_rotation(value, options);
+  if (key == "block_align") return parse_block_align(value, options);
+  if (key == "mip_levels") {
+    auto n = integer_in(value, key, 0, kMaxMipLevels);
+    if (!n) return std::unexpected(n.error());
+    options.pack.mip_levels = *n;
+    return {};
+  }
   if (key == "resolution") {
     auto n = integer_in(value, key, kMinResolution, kMaxResolution);
     if (!n) return std::unexpected(n.error());
@@ -115,12 +156,15 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options,
     return {};
   }
   return fail(Errc::invalid_argument,
-              "unknown option '" + key + "' (known: method, boundary, resolution, padding, uv_set, format)");
+              "unknown option '" + utf8_safe(key) +
+                  "' (known: method, boundary, resolution, padding, rotation, mip_levels, block_align, uv_set, "
+                  "format)");
 }
 
 // A query/flag string as the JSON value its key takes: integers for the numeric keys, else the string.
 json typed_value(const std::string& key, const std::string& text) {
-  const bool numeric = key == "resolution" || key == "padding" || (key == "uv_set" && text != "auto");
+  const bool numeric =
+      key == "resolution" || key == "padding" || key == "mip_levels" || (key == "uv_set" && text != "auto");
   if (!numeric) return text;
   long long n = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
@@ -139,6 +183,8 @@ Result<JobOptions> parse_job_options(const json& object) {
   UNFOLD_RETURN_IF_ERROR(apply_method_specific(specific, options));
   if (options.pack.resolution <= 2 * options.pack.padding + 2)
     return fail(Errc::invalid_argument, "option 'padding' leaves no room at this 'resolution'");
+  if (options.pack.resolution <= 2 * options.pack.padding * (1 << options.pack.mip_levels) + 2)
+    return fail(Errc::invalid_argument, "option 'mip_levels' leaves no room for the padding at this 'resolution'");
   return options;
 }
 
@@ -154,6 +200,9 @@ json to_json(const JobOptions& options) {
       {"method", std::string(method_name(options.method))},
       {"resolution", options.pack.resolution},
       {"padding", options.pack.padding},
+      {"rotation", rotation_name(options.pack.rotation)},
+      {"mip_levels", options.pack.mip_levels},
+      {"block_align", options.pack.block_align},
       {"uv_set", uv_set},
       {"format", options.output.container == OutputContainer::glb ? "glb" : "gltf"},
   };

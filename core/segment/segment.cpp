@@ -9,11 +9,14 @@
 
 #include "segment/disc_rule.h"
 #include "segment/small_charts.h"
+#include "segment/smooth_boundaries.h"
 
 namespace unfold {
 namespace {
 
-constexpr std::size_t kReportEvery = 1u << 14;  // faces between progress reports / cancellation polls
+//! Queue pops between cancellation polls: a few ms of work even on 2M-triangle meshes (a pop costs ~1 us),
+//! so a cancelled job stops well within 20 ms of its DELETE.
+constexpr std::size_t kPollEvery = 1u << 12;
 
 struct Candidate {
   double cost;
@@ -67,19 +70,14 @@ class Grower {
 
   //! Grows every chart; afterwards chart_of() holds each face's chart (kNone for degenerate faces).
   Status run(RunContext& run) {
-    std::size_t assigned = 0, next_report = kReportEvery, live = 0;
-    for (std::uint8_t d : t_.degenerate) live += d == 0;
+    for (std::uint8_t d : t_.degenerate) live_ += d == 0;
     std::vector<FaceIndex> chart;
     for (FaceIndex seed = 0; seed < t_.faces.size(); ++seed) {
       if (t_.degenerate[seed] || chart_of_[seed] != kNone) continue;
       chart.clear();
       UNFOLD_RETURN_IF_ERROR(grow(seed, count_++, chart, run));
-      assigned += chart.size();
-      if (assigned >= next_report) {
-        UNFOLD_RETURN_IF_ERROR(run.check());
-        run.progress("segment", 0.9 * double(assigned) / double(live));
-        next_report = assigned + kReportEvery;
-      }
+      assigned_ += chart.size();
+      UNFOLD_RETURN_IF_ERROR(poll(0, run));  // many tiny charts also add up
     }
     return {};
   }
@@ -122,6 +120,7 @@ class Grower {
     auto in_chart = [&](FaceIndex g) { return chart_of_[g] == chart; };
     auto vertex_in = [&](VertexIndex v) { return vertex_chart_[v] == chart; };
     while (!queue.empty()) {
+      UNFOLD_RETURN_IF_ERROR(poll(faces.size(), run));
       const Candidate c = queue.top();
       queue.pop();
       if (chart_of_[c.face] != kNone) continue;
@@ -141,8 +140,17 @@ class Grower {
         continue;
       add(c.face, chart, faces);
       push_neighbors(c.face, queue, size + 1);
-      if (faces.size() % kReportEvery == 0) UNFOLD_RETURN_IF_ERROR(run.check());
     }
+    return {};
+  }
+
+  // Counts one unit of work (`growing` faces are in the chart being grown) and every kPollEvery units polls
+  // run.check(), then reports progress: a cancel from the progress callback stops the next poll.
+  Status poll(std::size_t growing, RunContext& run) {
+    if (++steps_ < next_poll_) return {};
+    next_poll_ = steps_ + kPollEvery;
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    run.progress("segment", live_ ? 0.9 * double(assigned_ + growing) / double(live_) : 0.9);
     return {};
   }
 
@@ -150,6 +158,8 @@ class Grower {
   double cos_max_deviation_, cos_hard_, distance_weight_ = 0.0;
   std::vector<FaceIndex> chart_of_;
   std::uint32_t count_ = 0;
+  std::size_t steps_ = 0, next_poll_ = kPollEvery;  // units of work done, and when to poll next
+  std::size_t assigned_ = 0, live_ = 0;              // faces in finished charts, and non-degenerate faces
   std::vector<FaceIndex> vertex_chart_;  // the last chart that touched each welded vertex (a per-chart stamp)
   Eigen::Vector3d normal_sum_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d seed_centroid_ = Eigen::Vector3d::Zero();
@@ -179,6 +189,8 @@ Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, R
   Grower grower(topology, options);
   UNFOLD_RETURN_IF_ERROR(grower.run(run));
   UNFOLD_RETURN_IF_ERROR(absorb_small_charts(topology, options, grower.chart_of(), grower.count(), run));
+  UNFOLD_RETURN_IF_ERROR(smooth_boundaries(topology, options, grower.chart_of(), grower.count(), run));
+  UNFOLD_RETURN_IF_ERROR(run.check());  // a cancel during the last stretch of work still wins
   run.progress("segment", 1.0);
   return to_atlas(grower.chart_of(), grower.count());
 }

@@ -34,7 +34,10 @@ struct Atlas {
 //! Region growing by normal deviation from seeds (the lowest-index free face), in order of angle to the chart's
 //! mean normal plus compactness * distance to the seed; each chart grows only by moves that keep it a disc
 //! (see disc_rule.h) and never across a hard edge. Charts smaller than small_chart_faces are then dissolved
-//! into their neighbours under the same rules (with max_normal_deviation relaxed by 35 degrees).
+//! into their neighbours under the same rules (with max_normal_deviation relaxed by 35 degrees), and the
+//! boundary teeth that growth leaves on noisy surfaces are worn away (a face sharing two edges with another
+//! chart moves there when both stay discs; see smooth_boundaries.h). Polls run.check() every few thousand
+//! faces of work and reports progress at each poll.
 Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, RunContext& run);
 
 //! Splits a chart (a disc, as produced by segment) into two or more smaller discs, e.g. when its unfolding

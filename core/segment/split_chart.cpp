@@ -46,9 +46,8 @@ class RegionGrower {
 
   //! BFS until no queued face can join its region.
   Status grow(RunContext& run) {
-    std::size_t steps = 0;
     while (!queue_.empty()) {
-      if (++steps % 4096 == 0) UNFOLD_RETURN_IF_ERROR(run.check());
+      if (++steps_ % 4096 == 0) UNFOLD_RETURN_IF_ERROR(run.check());
       const auto [face, region] = queue_.front();
       queue_.pop_front();
       if (region_of_[face] != kNone) continue;
@@ -80,6 +79,7 @@ class RegionGrower {
       vertex_region_[2];   // per slot: the last region of that slot touching each vertex
   std::vector<int> slot_;  // per region
   std::uint32_t regions_ = 0;
+  std::size_t steps_ = 0;  // queue pops over all grow() calls, for polling run.check()
   std::deque<std::pair<FaceIndex, std::uint32_t>> queue_;
 };
 

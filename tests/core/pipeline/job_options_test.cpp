@@ -104,3 +104,41 @@ TEST(JobOptions, CanonicalJsonHasBoundaryOnlyWhereItApplies) {
 
 }  // namespace
 }  // namespace unfold
+
+namespace unfold {
+namespace {
+
+TEST(JobOptions, PackerOptionsFromQueryPairs) {
+  auto options = parse_job_options(std::map<std::string, std::string>{
+      {"rotation", "90"}, {"mip_levels", "3"}, {"block_align", "true"}});
+  ASSERT_TRUE(options) << options.error().message;
+  EXPECT_EQ(options->pack.rotation, PackRotation::quarter);
+  EXPECT_EQ(options->pack.mip_levels, 3);
+  EXPECT_TRUE(options->pack.block_align);
+  const auto json = to_json(*options);
+  EXPECT_EQ(json.at("rotation"), "90");
+  EXPECT_EQ(json.at("mip_levels"), 3);
+  EXPECT_EQ(json.at("block_align"), true);
+  auto again = parse_job_options(json);
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(to_json(*again), json);
+}
+
+TEST(JobOptions, PackerOptionDefaultsAndErrors) {
+  auto defaults = parse_job_options(nlohmann::json::object());
+  ASSERT_TRUE(defaults);
+  EXPECT_EQ(defaults->pack.rotation, PackRotation::any);
+  EXPECT_EQ(defaults->pack.mip_levels, 0);
+  EXPECT_FALSE(defaults->pack.block_align);
+  const std::map<std::string, std::string> bad[] = {
+      {{"rotation", "45"}}, {{"mip_levels", "9"}}, {{"mip_levels", "-1"}}, {{"block_align", "maybe"}},
+      {{"resolution", "64"}, {"padding", "4"}, {"mip_levels", "3"}}};
+  for (const auto& pairs : bad) {
+    auto options = parse_job_options(pairs);
+    ASSERT_FALSE(options) << pairs.begin()->first;
+    EXPECT_EQ(options.error().code, Errc::invalid_argument);
+  }
+}
+
+}  // namespace
+}  // namespace unfold

@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <string>
+#include <string_view>
 
 #include "core/segment/atlas_checks.h"
 #include "io/scene.h"
@@ -188,6 +191,43 @@ TEST(Segment, RejectsBadOptionsAndHonoursCancellation) {
   auto cancelled = segment(big, {}, run);
   ASSERT_FALSE(cancelled);
   EXPECT_EQ(cancelled.error().code, Errc::cancelled);
+}
+
+// A noisy closed surface: region growing leaves ragged boundaries there, which the smoothing pass wears
+// down by moving faces between charts; the charts must still be discs with hard edges as seams.
+TEST(Segment, NoisySurfaceStillGivesDiscs) {
+  TriangleMesh mesh = fixtures::uv_sphere(60, 120);
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {  // deterministic radial jitter of +-0.5%
+    const double h = double((i * 2654435761u) % 1000) / 1000.0;
+    mesh.positions[i] *= 1.0 + 0.01 * (h - 0.5);
+  }
+  const Topology topo = build(mesh);
+  const Atlas atlas = segment_ok(topo);
+  expect_valid_atlas(topo, atlas);
+  segtest::expect_hard_edges_are_seams(topo, atlas, SegmentOptions{}.hard_angle);
+}
+
+// A cancel that arrives while one big chart is still growing (a flat grid grows as a single chart) stops the
+// segmentation at its next poll: an error, and no progress reported after the cancel.
+TEST(Segment, CancelFromProgressStopsMidChart) {
+  const Topology big = build(fixtures::grid_plane(200, 200));  // 80k faces, one chart
+  auto cancel = std::make_shared<std::atomic<bool>>(false);
+  int reports_after_cancel = 0;
+  double cancelled_at = -1.0;
+  RunContext run(cancel, [&](std::string_view stage, double fraction) {
+    if (stage != "segment") return;
+    if (cancel->load()) {
+      ++reports_after_cancel;
+    } else if (fraction > 0.0 && fraction < 0.5) {
+      cancelled_at = fraction;
+      cancel->store(true);
+    }
+  });
+  auto out = segment(big, {}, run);
+  ASSERT_GT(cancelled_at, 0.0) << "no progress was reported while the chart grew";
+  ASSERT_FALSE(out);
+  EXPECT_EQ(out.error().code, Errc::cancelled);
+  EXPECT_EQ(reports_after_cancel, 0);
 }
 
 TEST(Segment, EmptyTopologyHasNoCharts) {

@@ -1,0 +1,43 @@
+#pragma once
+//! A packed bit image (one bit per texel, rows of 64-bit words) with the few operations the raster packer
+//! needs: set, test a mask against it at an offset, OR a mask into it, dilate, and find occupied texels.
+
+#include <cstdint>
+#include <vector>
+
+namespace unfold {
+
+class Bitmap {
+ public:
+  Bitmap() = default;
+  Bitmap(int width, int height);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  bool get(int x, int y) const { return (row(y)[x >> 6] >> (x & 63)) & 1u; }
+  void set(int x, int y) { row(y)[x >> 6] |= std::uint64_t{1} << (x & 63); }
+  void set_run(int y, int x0, int x1);  //!< sets [x0, x1] on row y (clipped)
+  int count_row(int y) const;           //!< set bits of row y
+  int longest_clear_run(int y) const;   //!< the longest stretch of clear bits on row y
+
+  //! True when no set bit of `mask` placed with its origin at (x, y) meets a set bit here. `first_row` is the
+  //! mask row tested first (a hint: the row that collided last time); on a collision it becomes that row.
+  bool fits(const Bitmap& mask, int x, int y, int& first_row) const;
+  //! ORs `mask` in with its origin at (x, y); the mask must lie inside this bitmap.
+  void blit(const Bitmap& mask, int x, int y);
+  //! The last set bit in [x0, x1] of row y, or -1.
+  int last_set(int y, int x0, int x1) const;
+  //! A copy grown by `radius` on every side, with every texel within Chebyshev distance `radius` of a set texel
+  //! set (the original sits at offset (radius, radius)).
+  Bitmap dilated(int radius) const;
+
+  const std::uint64_t* row(int y) const { return bits_.data() + static_cast<std::size_t>(y) * words_; }
+  std::uint64_t* row(int y) { return bits_.data() + static_cast<std::size_t>(y) * words_; }
+  int words() const { return words_; }
+
+ private:
+  int width_ = 0, height_ = 0, words_ = 0;
+  std::vector<std::uint64_t> bits_;
+};
+
+}  // namespace unfold

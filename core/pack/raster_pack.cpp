@@ -1,0 +1,289 @@
+#include "pack/raster_pack.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <optional>
+#include <string>
+
+#include "pack/chart_mask.h"
+#include "pack/min_area_box.h"
+
+namespace unfold {
+namespace {
+
+constexpr int kAnyAngles = 16;           //!< evenly spaced turns considered with PackRotation::any
+constexpr std::size_t kSearchedTurns = 4;  //!< of those, the turns with the smallest boxes are searched
+constexpr double kScaleTolerance = 0.02;  //!< bisection stops at this relative gap
+constexpr int kMaxShrinkSteps = 40;
+constexpr double kShrink = 0.8;
+constexpr double kFineShrink = 0.98;          //!< full-resolution retries after the half-resolution search
+constexpr int kMinCoarseResolution = 256;     //!< below this the search runs at full resolution
+
+//! The longest run of set texels on one mask row: a solid stretch that must land on free atlas texels.
+struct Run {
+  int a = 0, b = -1;
+};
+
+struct RotatedMask {
+  double rotation = 0.0;
+  ChartMask mask;
+  std::vector<Run> runs;  //!< one per mask row
+  int key_row = 0;        //!< the row with the longest run
+};
+
+struct Spot {
+  int rotation = -1;
+  int x = 0, y = 0;  //!< mask origin in atlas texels
+};
+
+//! Placement of every chart at one scale (texels per chart unit).
+struct Layout {
+  std::vector<Spot> spots;
+  std::vector<RotatedMask> masks;  //!< the chosen mask of each chart
+};
+
+std::vector<double> rotations_of(const PackChart& chart, PackRotation mode) {
+  const double quarter = std::numbers::pi / 2;
+  if (mode == PackRotation::none) return {0.0};
+  if (mode == PackRotation::quarter) return {0.0, quarter};
+  const double box = min_area_rotation(chart.points);
+  std::vector<double> out = {box, box + quarter};
+  for (int k = 0; k < kAnyAngles; ++k) out.push_back(2 * std::numbers::pi * k / kAnyAngles);
+  // Searching every turn costs a placement search each; keep the ones with the smallest bounding boxes
+  // (stable: ties keep the order above, which starts with the minimum-area box).
+  std::vector<std::pair<double, double>> boxes;  // (box area, turn)
+  for (double turn : out) {
+    const double c = std::cos(turn), s = std::sin(turn);
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
+    for (const Eigen::Vector2d& p : chart.points) {
+      const Eigen::Vector2d q(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+      lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    }
+    boxes.emplace_back((hi - lo).prod(), turn);
+  }
+  std::stable_sort(boxes.begin(), boxes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  out.clear();
+  for (std::size_t k = 0; k < std::min(kSearchedTurns, boxes.size()); ++k) out.push_back(boxes[k].second);
+  return out;
+}
+
+double triangle_area(const PackChart& chart) {
+  double area = 0.0;
+  for (const auto& t : chart.triangles) {
+    const Eigen::Vector2d u = chart.points[t[1]] - chart.points[t[0]], v = chart.points[t[2]] - chart.points[t[0]];
+    area += 0.5 * std::abs(u.x() * v.y() - u.y() * v.x());
+  }
+  return area;
+}
+
+std::vector<Run> row_runs(const Bitmap& bits, int& key_row) {
+  std::vector<Run> runs(bits.height());
+  int best = -1;
+  for (int y = 0; y < bits.height(); ++y) {
+    for (int x = 0; x < bits.width();) {
+      if (!bits.get(x, y)) { ++x; continue; }
+      int e = x;
+      while (e + 1 < bits.width() && bits.get(e + 1, y)) ++e;
+      if (e - x > runs[y].b - runs[y].a) runs[y] = Run{x, e};
+      x = e + 1;
+    }
+    if (runs[y].b - runs[y].a > best) best = runs[y].b - runs[y].a, key_row = y;
+  }
+  return runs;
+}
+
+int align_up(int v, int step) { return (v + step - 1) & ~(step - 1); }  // step: a power of two
+
+//! The coverage bitmap: the atlas grown by the gap on every side (placed charts are stored dilated).
+class Coverage {
+ public:
+  Coverage(int resolution, int gap)
+      : gap_(gap), bits_(resolution + 2 * gap, resolution + 2 * gap),
+        free_run_(resolution + 2 * gap, resolution + 2 * gap) {}
+
+  //! The lowest, then leftmost origin for `m` with y + height <= max_top, scanning origins on `step`.
+  std::optional<Spot> find(const RotatedMask& m, int lo, int hi, int step, int max_top) const {
+    const Bitmap& bits = m.mask.bits;
+    const int w = bits.width(), h = bits.height();
+    int hint = m.key_row;
+    for (int y = align_up(lo, step); y + h - 1 <= hi && y + h <= max_top; y += step) {
+      if (!rows_can_hold(m, y)) continue;
+      for (int x = align_up(lo, step); x + w - 1 <= hi;) {
+        if (const int next = skip(m, hint, x, y, step); next > x) {  // the solid run of row `hint` collides
+          x = next;
+          continue;
+        }
+        if (bits_.fits(bits, x + gap_, y + gap_, hint)) return Spot{0, x, y};
+        const int next = skip(m, hint, x, y, step);  // `hint` is now the row that collided
+        x = next > x ? next : x + step;
+      }
+    }
+    return std::nullopt;
+  }
+
+  //! The first origin past x at which the longest run of mask row j misses every set texel it now meets,
+  //! or x when it meets none.
+  int skip(const RotatedMask& m, int j, int x, int y, int step) const {
+    const Run& r = m.runs[j];
+    if (r.b < r.a) return x;
+    const int c = bits_.last_set(y + j + gap_, x + r.a + gap_, x + r.b + gap_);
+    return c < 0 ? x : align_up(c - gap_ - r.a + 1, step);
+  }
+
+  void place(const Bitmap& dilated, int x, int y) {  // dilated by gap_: its origin is gap_ below the mask's
+    bits_.blit(dilated, x, y);
+    for (int r = y; r < y + dilated.height(); ++r) free_run_[r] = bits_.longest_clear_run(r);
+  }
+
+ private:
+  int gap_;
+  Bitmap bits_;
+  std::vector<int> free_run_;  //!< the longest clear stretch per row
+
+  //! False when some mask row's solid run is longer than every clear stretch of the atlas row it would land on.
+  bool rows_can_hold(const RotatedMask& m, int y) const {
+    if (free_run_[y + m.key_row + gap_] < m.runs[m.key_row].b - m.runs[m.key_row].a + 1) return false;
+    for (int j = 0; j < static_cast<int>(m.runs.size()); ++j)
+      if (free_run_[y + j + gap_] < m.runs[j].b - m.runs[j].a + 1) return false;
+    return true;
+  }
+};
+
+struct Problem {
+  const std::vector<PackChart>* charts = nullptr;
+  std::vector<std::vector<double>> rotations;  //!< per chart
+  std::vector<std::size_t> order;              //!< largest area first, ties by index
+  double area = 0.0;                           //!< total triangle area in chart units
+  int resolution = 0, gap = 0, border = 0, step = 1;
+};
+
+Result<std::optional<Layout>> try_scale(const Problem& p, double scale, RunContext& run) {
+  const std::vector<PackChart>& charts = *p.charts;
+  Layout out;
+  out.spots.resize(charts.size());
+  out.masks.resize(charts.size());
+  Coverage coverage(p.resolution, p.gap);
+  const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
+  for (std::size_t k = 0; k < p.order.size(); ++k) {
+    if (k % 32 == 0) UNFOLD_RETURN_IF_ERROR(run.check());
+    const std::size_t c = p.order[k];
+    std::optional<Spot> best;
+    RotatedMask best_mask;
+    for (std::size_t r = 0; r < p.rotations[c].size(); ++r) {
+      RotatedMask m;
+      m.rotation = p.rotations[c][r];
+      m.mask = rasterize_chart(charts[c].points, charts[c].triangles, m.rotation, scale, side + 1);
+      if (m.mask.bits.width() == 0) continue;
+      m.runs = row_runs(m.mask.bits, m.key_row);
+      const int max_top = best ? best->y + best_mask.mask.bits.height() : 1 << 30;
+      auto spot = coverage.find(m, lo, hi, p.step, max_top);
+      if (!spot) continue;
+      const int top = spot->y + m.mask.bits.height();
+      if (best && (top > max_top || (top == max_top && spot->x >= best->x))) continue;
+      best = Spot{static_cast<int>(r), spot->x, spot->y};
+      best_mask = std::move(m);
+    }
+    if (!best) return std::optional<Layout>{};
+    coverage.place(best_mask.mask.bits.dilated(p.gap), best->x, best->y);
+    out.spots[c] = *best;
+    out.masks[c] = std::move(best_mask);
+  }
+  return std::optional<Layout>{std::move(out)};
+}
+
+//! The largest scale (texels per chart unit, within kScaleTolerance) at which every chart of `p` finds a place,
+//! with its layout. `start`: the first scale tried (<= 0: from the charts' area).
+Result<std::pair<double, Layout>> search_scale(const Problem& p, double start, RunContext& run) {
+  const double side = p.resolution - 2.0 * p.border;
+  double hi = side / std::sqrt(p.area);  // every texel covered: no packing does better
+  double lo = 0.0;
+  std::optional<Layout> best;
+  double scale = start > 0.0 && start < hi ? start : 0.9 * hi;
+  for (int step = 0; step < kMaxShrinkSteps && !best; ++step, scale *= kShrink) {
+    run.progress("pack", 0.05 * step);
+    auto attempt = try_scale(p, scale, run);
+    if (!attempt) return std::unexpected(attempt.error());
+    if (*attempt) lo = scale, best = std::move(*attempt);
+    else hi = scale;
+  }
+  if (!best)
+    return fail(Errc::unprocessable, "pack: " + std::to_string(p.order.size()) +
+                                         " charts do not fit in the atlas (too many charts for the resolution "
+                                         "and padding)");
+  while (hi - lo > kScaleTolerance * hi) {
+    run.progress("pack", 0.5 + 0.4 * (1.0 - (hi - lo) / hi));
+    const double mid = 0.5 * (lo + hi);
+    auto attempt = try_scale(p, mid, run);
+    if (!attempt) return std::unexpected(attempt.error());
+    if (*attempt) lo = mid, best = std::move(*attempt);
+    else hi = mid;
+  }
+  return std::pair<double, Layout>{lo, std::move(*best)};
+}
+
+PackResult finish(const Problem& p, double scale, const Layout& layout) {
+  PackResult out;
+  out.raster = true;
+  out.scale = scale / p.resolution;
+  out.placements.resize(layout.spots.size());
+  for (std::size_t c = 0; c < layout.spots.size(); ++c) {
+    const RotatedMask& m = layout.masks[c];
+    const Eigen::Vector2d origin(layout.spots[c].x, layout.spots[c].y);
+    out.placements[c] = Placement{m.rotation, (m.mask.shift + origin) / p.resolution};
+  }
+  out.efficiency = out.scale * out.scale * p.area;
+  return out;
+}
+
+}  // namespace
+
+int raster_gap(const PackOptions& options) { return (options.padding + 1) * (1 << options.mip_levels) - 1; }
+int raster_border(const PackOptions& options) { return options.padding * (1 << options.mip_levels); }
+int raster_alignment(const PackOptions& options) {
+  return std::max(options.block_align ? 4 : 1, 1 << options.mip_levels);
+}
+
+Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackOptions& options, double start,
+                               RunContext& run) {
+  Problem p;
+  p.charts = &charts;
+  p.resolution = options.resolution;
+  p.gap = raster_gap(options), p.border = raster_border(options), p.step = raster_alignment(options);
+  if (p.resolution - 2 * p.border < 1)
+    return fail(Errc::invalid_argument, "pack: mip_levels leave no room at this resolution", "/mip_levels");
+  std::vector<double> areas(charts.size());
+  for (std::size_t c = 0; c < charts.size(); ++c) {
+    areas[c] = triangle_area(charts[c]);
+    p.area += areas[c];
+    p.rotations.push_back(rotations_of(charts[c], options.rotation));
+  }
+  p.order.resize(charts.size());
+  std::iota(p.order.begin(), p.order.end(), std::size_t{0});
+  std::stable_sort(p.order.begin(), p.order.end(), [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
+  if (!(p.area > 0.0)) return fail(Errc::unprocessable, "pack: the charts have no area to rasterize");
+
+  // The scale search runs on a half-resolution atlas (about 4x cheaper); the full-resolution layout then
+  // starts at the scale found there and shrinks until it fits.
+  const bool coarse = p.resolution >= kMinCoarseResolution;
+  Problem q = p;
+  if (coarse) {
+    q.resolution = p.resolution / 2, q.gap = (p.gap + 1) / 2, q.border = (p.border + 1) / 2;
+    q.step = std::max(1, p.step / 2);
+  }
+  const double factor = static_cast<double>(p.resolution) / q.resolution;
+  auto searched = search_scale(q, start / factor, run);
+  if (!searched) return std::unexpected(searched.error());
+  if (!coarse) return finish(p, searched->first, searched->second);
+  double scale = searched->first * factor;
+  for (int step = 0; step < kMaxShrinkSteps; ++step, scale *= kFineShrink) {
+    run.progress("pack", 0.9);
+    auto attempt = try_scale(p, scale, run);
+    if (!attempt) return std::unexpected(attempt.error());
+    if (*attempt) return finish(p, scale, **attempt);
+  }
+  return fail(Errc::unprocessable, "pack: the charts do not fit in the atlas at full resolution");
+}
+
+}  // namespace unfold
