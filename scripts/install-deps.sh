@@ -9,6 +9,9 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenmesh-dev libgtest-dev
   # An optimised BLAS for CHOLMOD's supernodal kernels (the reference BLAS is ~1.5x slower on big charts).
   libopenblas0-serial
+  # libFuzzer + ASan/UBSan runtimes for scripts/fuzz.sh (Debian's clang-14 cannot compile our <expected>);
+  # libomp-14-dev only for an omp.h clang accepts (the code still links GCC's libgomp).
+  clang-16 libclang-rt-16-dev libomp-14-dev
 )
 
 missing=()

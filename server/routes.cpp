@@ -71,7 +71,8 @@ std::optional<Errc> errc_from_name(std::string_view name) {
 
 void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
   res.status = status;
-  res.set_content(body.dump(), kJson);
+  // Replace invalid UTF-8 (a client can echo any bytes into an error message) instead of throwing.
+  res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), kJson);
 }
 
 void send_error(httplib::Response& res, const ApiError& error) {
@@ -515,7 +516,7 @@ void log_request(const httplib::Request& req, const httplib::Response& res) {
       {"duration_ms", std::chrono::duration<double, std::milli>(elapsed).count()},
       {"remote_addr", req.remote_addr},
   };
-  const std::string text = line.dump() + "\n";
+  const std::string text = line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   std::fwrite(text.data(), 1, text.size(), stderr);
 }
 
