@@ -60,6 +60,9 @@ Result<AttributeData> draco_attribute(const draco::Mesh& mesh, const draco::Poin
   data.count = mesh.num_points();
   if (data.components == 0 || data.component_size() == 0)
     return fail(Errc::malformed_input, "invalid accessor type for a Draco attribute");
+  // glTF has no boolean attributes, and converting Draco's bool values reads arbitrary bytes as `bool` (UB).
+  if (attribute.data_type() == draco::DT_BOOL || attribute.data_type() == draco::DT_INVALID)
+    return fail(Errc::malformed_input, "a Draco attribute has a data type glTF cannot hold (boolean or invalid)");
   data.bytes.assign(std::size_t{data.count} * data.element_size(), 0);
   bool ok = false;
   switch (component_type) {

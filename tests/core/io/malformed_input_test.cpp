@@ -205,3 +205,18 @@ TEST(MalformedInput, ByteFlipsNeverCrash) {
 
 }  // namespace
 }  // namespace unfold
+
+namespace unfold {
+namespace {
+
+// Found by tests/fuzz (fuzz_draco): a .drc whose attribute has Draco's boolean data type made the decoder
+// read arbitrary bytes as `bool` (undefined behaviour under UBSan). glTF has no boolean attributes.
+TEST(MalformedInput, DracoBooleanAttributeIsAnError) {
+  const auto bytes = corpus::read_file(std::filesystem::path(UNFOLD_FUZZ_REGRESSIONS) / "draco_bool_attribute.drc");
+  ASSERT_FALSE(bytes.empty());
+  const Error error = expect_error(bytes, Errc::malformed_input);
+  EXPECT_NE(error.message.find("data type"), std::string::npos) << error.message;
+}
+
+}  // namespace
+}  // namespace unfold
