@@ -4,6 +4,7 @@
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]     e.g. scripts/fuzz.sh 3600 for the long run
 set -euo pipefail
 cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh fuzz
 seconds="${1:-60}"
 shift || true
 targets=("$@")

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian bookworm packages Unfold builds and tests with; does nothing when all are present.
+# Usage: install-deps.sh [fuzz]
 set -euo pipefail
 
 packages=(
@@ -9,10 +10,11 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenmesh-dev libgtest-dev
   # An optimised BLAS for CHOLMOD's supernodal kernels (the reference BLAS is ~1.5x slower on big charts).
   libopenblas0-serial
-  # libFuzzer + ASan/UBSan runtimes for scripts/fuzz.sh (Debian's clang-14 cannot compile our <expected>);
-  # libomp-14-dev only for an omp.h clang accepts (the code still links GCC's libgomp).
-  clang-16 libclang-rt-16-dev libomp-14-dev
 )
+# `install-deps.sh fuzz` adds what scripts/fuzz.sh needs: clang-16 with libFuzzer and the ASan/UBSan runtimes
+# (Debian's clang-14 cannot compile our <expected>), and libomp-14-dev only for an omp.h clang accepts (the code
+# still links GCC's libgomp).
+if [ "${1:-}" = fuzz ]; then packages+=(clang-16 libclang-rt-16-dev libomp-14-dev); fi
 
 missing=()
 for p in "${packages[@]}"; do
