@@ -12,6 +12,7 @@ const std::map<std::string_view, std::string> kOptionFlags = {
     {"--method", "method"}, {"--boundary", "boundary"}, {"--resolution", "resolution"},
     {"--padding", "padding"}, {"--uv-set", "uv_set"},  {"--format", "format"},
     {"--rotation", "rotation"}, {"--mip-levels", "mip_levels"}, {"--block-align", "block_align"},
+    {"--segmentation", "segmentation"},
 };
 
 // A whole decimal integer in [low, high].
@@ -88,6 +89,8 @@ Job options (the same names and ranges as the HTTP API, see proto/schemas/option
   --method NAME        flattening method: lscm (default), scp, arap, slim (free boundary), tutte, floater,
                        harmonic (boundary fixed to a convex shape; tutte and floater never flip)
   --boundary SHAPE     circle (default) or square: the fixed boundary of tutte, floater and harmonic
+  --segmentation MODE  auto (default: grown charts) or none (one chart per connected component, cut
+                       where topology requires and through cone vertices on closed genus-0 parts)
   --resolution N       atlas resolution in texels, 16..8192 (default 1024)
   --padding N          empty texels between charts and from the border, 0..64 (default 2)
   --rotation MODE      turns the packer may give charts: none, 90 (0/90 degrees), any (default; 16 angles

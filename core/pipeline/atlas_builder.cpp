@@ -42,14 +42,15 @@ class StageTimer {
 
 // Says why a flattened chart must be split, or nothing when it passes the gate. Methods with a fixed convex
 // boundary trade distortion for their flip-free guarantee: only flips and overlaps count against them.
+// With segmentation `none` the user asked for whole components: distortion never splits them either.
 std::uint64_t* gate_failure(const Chart& chart, const Result<ChartUv>& uv, const MethodOptions& method,
-                            GateReport& report) {
+                            bool judge_distortion, GateReport& report) {
   if (!uv) return &report.split_failed;
   const ChartGate gate = check_chart(chart.positions, chart.triangles, uv->uv);
   if (gate.flipped > 0 || gate.degenerate > 0) return &report.split_flipped;
   if (gate.self_overlap) return &report.split_overlap;
   const bool distorted = gate.stretch_l2 > kMaxChartStretch || gate.qc_mean > kMaxChartQc;
-  if (distorted && !fixes_boundary(method)) return &report.split_stretch;
+  if (distorted && judge_distortion && !fixes_boundary(method)) return &report.split_stretch;
   return nullptr;
 }
 
@@ -78,36 +79,51 @@ std::optional<ChartUv> slim_fallback(const Chart& chart, const MethodOptions& me
   const MethodOptions slim_method = SlimOptions{};
   Result<ChartUv> uv = parameterize(chart, slim_method, run);
   GateReport ignored;
-  if (!uv || gate_failure(chart, uv, slim_method, ignored)) return std::nullopt;
+  if (!uv || gate_failure(chart, uv, slim_method, false, ignored)) return std::nullopt;
   ++report.fallback_slim;
   return std::move(*uv);
 }
 
 // Flattens every chart; a chart that fails the gate is split and its parts retried. Work is a stack so the
 // output order is a deterministic depth-first order of the segmentation's charts.
+// A chart waiting to be flattened; `cut` is set for the whole components of segmentation `none`.
+struct PendingChart {
+  std::vector<FaceIndex> faces;
+  std::optional<std::vector<std::uint32_t>> cut;
+};
+
+std::vector<PendingChart> pending_charts(Atlas atlas) {
+  std::vector<PendingChart> work;
+  for (std::size_t c = atlas.charts.size(); c-- > 0;) {
+    work.push_back({std::move(atlas.charts[c]), std::nullopt});
+    if (!atlas.cuts.empty()) work.back().cut = std::move(atlas.cuts[c]);
+  }
+  return work;
+}
+
 Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas atlas, const MethodOptions& method,
                                               RunContext& run, GateReport& report) {
-  std::vector<std::vector<FaceIndex>> work(std::make_move_iterator(atlas.charts.rbegin()),
-                                           std::make_move_iterator(atlas.charts.rend()));
+  std::vector<PendingChart> work = pending_charts(std::move(atlas));
   const double total = static_cast<double>(topology.faces.size());
   double done = 0;
   std::vector<FlatChart> flat;
   while (!work.empty()) {
     UNFOLD_RETURN_IF_ERROR(run.check());
-    std::vector<FaceIndex> faces = std::move(work.back());
+    std::vector<FaceIndex> faces = std::move(work.back().faces);
+    const std::optional<std::vector<std::uint32_t>> cut = std::move(work.back().cut);
     work.pop_back();
-    if (std::is_sorted(faces.begin(), faces.end()) && presplit(topology, faces, method)) {
+    if (!cut && std::is_sorted(faces.begin(), faces.end()) && presplit(topology, faces, method)) {
       ++report.presplit_ragged;
       auto parts = split_chart(topology, faces, run);
       if (!parts) return std::unexpected(parts.error());
-      for (auto it = parts->rbegin(); it != parts->rend(); ++it) work.push_back(std::move(*it));
+      for (auto it = parts->rbegin(); it != parts->rend(); ++it) work.push_back({std::move(*it), std::nullopt});
       continue;
     }
-    Chart chart = make_chart(topology, faces);
+    Chart chart = cut ? make_chart(topology, faces, *cut) : make_chart(topology, faces);
     Result<ChartUv> uv = parameterize(chart, method, run);
     if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout))
       return std::unexpected(uv.error());
-    std::uint64_t* failure = gate_failure(chart, uv, method, report);
+    std::uint64_t* failure = gate_failure(chart, uv, method, !cut, report);
     if (failure == &report.split_flipped) {
       UNFOLD_RETURN_IF_ERROR(run.check());
       if (auto rescued = slim_fallback(chart, method, run, report)) {
@@ -119,7 +135,7 @@ Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas at
       ++*failure;
       auto parts = split_chart(topology, faces, run);
       if (!parts) return std::unexpected(parts.error());
-      for (auto it = parts->rbegin(); it != parts->rend(); ++it) work.push_back(std::move(*it));
+      for (auto it = parts->rbegin(); it != parts->rend(); ++it) work.push_back({std::move(*it), std::nullopt});
       continue;
     }
     if (!uv) return fail(Errc::internal, "could not flatten a single triangle: " + uv.error().message);
@@ -187,6 +203,7 @@ Result<PrimitiveAtlas> build_atlas(const TriangleMesh& mesh, const JobOptions& o
   }
   result.repairs = topology.repairs;
   result.gate.charts_segmented = atlas.charts.size();
+  result.gate.cones = atlas.cones;
 
   std::vector<FlatChart> charts;
   {

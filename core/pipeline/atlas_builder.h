@@ -26,6 +26,7 @@ struct GateReport {
   std::uint64_t split_failed = 0;      //!< ... because the method returned an error
   std::uint64_t presplit_ragged = 0;   //!< big charts with ragged boundaries split before any unfolding
   std::uint64_t fallback_slim = 0;     //!< charts LSCM flipped that SLIM then unfolded whole within the gate
+  std::uint64_t cones = 0;             //!< cone vertices the cuts of segmentation `none` pass through
 };
 
 struct PrimitiveAtlas {

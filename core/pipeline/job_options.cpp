@@ -113,6 +113,13 @@ Status parse_rotation(const json& value, JobOptions& options) {
   return {};
 }
 
+Status parse_segmentation(const json& value, JobOptions& options) {
+  if (value == "auto") options.segment.mode = SegmentationMode::grow;
+  else if (value == "none") options.segment.mode = SegmentationMode::none;
+  else return bad_option("segmentation", "\"auto\" or \"none\"", value);
+  return {};
+}
+
 Status parse_block_align(const json& value, JobOptions& options) {
   if (value.is_boolean()) options.pack.block_align = value.get<bool>();
   else if (value == "true" || value == "1") options.pack.block_align = true;
@@ -137,6 +144,7 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options,
   if (key == "format") return parse_format(value, options);
   if (key == "rotation") return parse_rotation(value, options);
   if (key == "block_align") return parse_block_align(value, options);
+  if (key == "segmentation") return parse_segmentation(value, options);
   if (key == "mip_levels") {
     auto n = integer_in(value, key, 0, kMaxMipLevels);
     if (!n) return std::unexpected(n.error());
@@ -157,8 +165,8 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options,
   }
   return fail(Errc::invalid_argument,
               "unknown option '" + utf8_safe(key) +
-                  "' (known: method, boundary, resolution, padding, rotation, mip_levels, block_align, uv_set, "
-                  "format)");
+                  "' (known: method, boundary, segmentation, resolution, padding, rotation, mip_levels, block_align, "
+                  "uv_set, format)");
 }
 
 // A query/flag string as the JSON value its key takes: integers for the numeric keys, else the string.
@@ -198,6 +206,7 @@ json to_json(const JobOptions& options) {
   json uv_set = options.output.uv_set < 0 ? json("auto") : json(options.output.uv_set);
   json out = {
       {"method", std::string(method_name(options.method))},
+      {"segmentation", options.segment.mode == SegmentationMode::none ? "none" : "auto"},
       {"resolution", options.pack.resolution},
       {"padding", options.pack.padding},
       {"rotation", rotation_name(options.pack.rotation)},

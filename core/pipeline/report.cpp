@@ -31,11 +31,12 @@ json gate_json(std::span<const PrimitiveReport> primitives) {
     sum.split_stretch += p.gate.split_stretch;
     sum.split_failed += p.gate.split_failed;
     sum.fallback_slim += p.gate.fallback_slim;
+    sum.cones += p.gate.cones;
   }
   return {{"charts_segmented", sum.charts_segmented}, {"charts_final", sum.charts_final},
           {"split_flipped", sum.split_flipped},       {"split_overlap", sum.split_overlap},
           {"split_stretch", sum.split_stretch},       {"split_failed", sum.split_failed},
-          {"fallback_slim", sum.fallback_slim}};
+          {"fallback_slim", sum.fallback_slim},       {"cones", sum.cones}};
 }
 
 json timings_json(const StageTimes& times, double total_seconds) {

@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "segment/patch.h"
+#include "segment/wedges.h"
 #include "segment/segment.h"
 
 namespace unfold {
@@ -111,6 +112,30 @@ Chart make_chart(const Topology& topology, std::span<const FaceIndex> faces) {
     chart.triangles.push_back(t);
     chart.to_mesh_face.push_back(f);
   }
+  return chart;
+}
+
+Chart make_chart(const Topology& topology, std::span<const FaceIndex> faces, std::span<const std::uint32_t> cut) {
+  auto patch = make_patch(topology, faces);
+  if (!patch) return {};  // precondition violated
+  std::uint32_t wedges = 0;
+  const std::vector<std::uint32_t> wedge = wedge_of_corner(
+      *patch,
+      [&](FaceIndex f, int i) { return std::binary_search(cut.begin(), cut.end(), 3 * patch->faces[f] + i); },
+      wedges);
+  Chart chart;
+  chart.positions.resize(wedges);
+  chart.to_mesh_vertex.resize(wedges);
+  chart.triangles.resize(patch->triangles.size());
+  chart.to_mesh_face = patch->faces;
+  for (FaceIndex f = 0; f < patch->triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t w = wedge[3 * f + k];
+      const VertexIndex v = topology.faces[patch->faces[f]][k];
+      chart.triangles[f][k] = w;
+      chart.positions[w] = topology.positions[v];
+      chart.to_mesh_vertex[w] = v;
+    }
   return chart;
 }
 

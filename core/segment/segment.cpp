@@ -7,6 +7,7 @@
 #include <queue>
 #include <string>
 
+#include "segment/components.h"
 #include "segment/disc_rule.h"
 #include "segment/small_charts.h"
 #include "segment/smooth_boundaries.h"
@@ -37,6 +38,8 @@ Status check_options(const SegmentOptions& options) {
     return fail(Errc::invalid_argument, "compactness must be >= 0", "/compactness");
   if (options.small_chart_faces < 0)
     return fail(Errc::invalid_argument, "small_chart_faces must be >= 0", "/small_chart_faces");
+  if (options.cones < 2 || options.cones > 64)
+    return fail(Errc::invalid_argument, "cones must be in [2, 64]", "/cones");
   return {};
 }
 
@@ -186,6 +189,7 @@ Atlas to_atlas(const std::vector<FaceIndex>& chart_of, std::uint32_t count) {
 Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, RunContext& run) {
   UNFOLD_RETURN_IF_ERROR(check_options(options));
   UNFOLD_RETURN_IF_ERROR(check_topology(topology));
+  if (options.mode == SegmentationMode::none) return segment_components(topology, options, run);
   Grower grower(topology, options);
   UNFOLD_RETURN_IF_ERROR(grower.run(run));
   UNFOLD_RETURN_IF_ERROR(absorb_small_charts(topology, options, grower.chart_of(), grower.count(), run));

@@ -1,6 +1,7 @@
 #pragma once
 //! Segmentation: cut a mesh into charts that are topological discs.
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -11,7 +12,16 @@
 
 namespace unfold {
 
+//! How a mesh is cut into charts: grown by normal deviation, or one chart per connected component.
+enum class SegmentationMode { grow, none };
+
 struct SegmentOptions {
+  //! "segmentation": `grow` (default, "auto" in requests) or `none`: one chart per connected component, cut
+  //! only where its topology requires (handles, several boundary loops) and, on closed genus-0 components,
+  //! along shortest paths through `cones` cone vertices so that a sphere-like object unfolds as one chart.
+  SegmentationMode mode = SegmentationMode::grow;
+  //! Cone vertices on each closed genus-0 component with mode `none` (>= 2).
+  int cones = 8;
   //! Largest angle (degrees) between a face normal and its chart's mean normal while growing.
   double max_normal_deviation = 55.0;
   //! Edges whose dihedral angle (between face normals, degrees) exceeds this always become seams.
@@ -29,6 +39,10 @@ struct SegmentOptions {
 //! in none. Charts are ordered deterministically (by their smallest face index).
 struct Atlas {
   std::vector<std::vector<FaceIndex>> charts;
+  //! Empty, or per chart the seams inside it (half-edges 3 * face + i, both halves, sorted): such charts
+  //! are built with make_chart(topology, faces, cut), which splits their vertices along the seams.
+  std::vector<std::vector<std::uint32_t>> cuts;
+  std::uint64_t cones = 0;  //!< cone vertices placed by mode `none`
 };
 
 //! Region growing by normal deviation from seeds (the lowest-index free face), in order of angle to the chart's
@@ -38,6 +52,8 @@ struct Atlas {
 //! boundary teeth that growth leaves on noisy surfaces are worn away (a face sharing two edges with another
 //! chart moves there when both stay discs; see smooth_boundaries.h). Polls run.check() every few thousand
 //! faces of work and reports progress at each poll.
+//! With mode `none`: one chart per connected component (faces linked through topology.neighbor, ordered by
+//! their smallest face), each with the cut that makes it a disc; Atlas::cuts then has one entry per chart.
 Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, RunContext& run);
 
 //! Splits a chart (a disc, as produced by segment) into two or more smaller discs, e.g. when its unfolding
@@ -52,6 +68,10 @@ Chart make_chart(const Topology& topology, std::span<const FaceIndex> faces);
 
 //! True when the faces (linked through topology.neighbor) form one topological disc: connected, every
 //! vertex a single fan, Euler characteristic 1.
+//! The same for a chart with seams inside it: vertices are split wherever a seam or a pinched (non-manifold)
+//! vertex separates the faces around them. `cut` is sorted (see Atlas::cuts).
+Chart make_chart(const Topology& topology, std::span<const FaceIndex> faces, std::span<const std::uint32_t> cut);
+
 bool is_disc(const Topology& topology, std::span<const FaceIndex> faces);
 
 }  // namespace unfold

@@ -142,3 +142,23 @@ TEST(JobOptions, PackerOptionDefaultsAndErrors) {
 
 }  // namespace
 }  // namespace unfold
+
+namespace unfold {
+namespace {
+
+TEST(JobOptions, SegmentationAutoOrNone) {
+  auto none = parse_job_options(std::map<std::string, std::string>{{"segmentation", "none"}});
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->segment.mode, SegmentationMode::none);
+  EXPECT_EQ(to_json(*none).at("segmentation"), "none");
+  auto defaults = parse_job_options(nlohmann::json::object());
+  ASSERT_TRUE(defaults);
+  EXPECT_EQ(defaults->segment.mode, SegmentationMode::grow);
+  EXPECT_EQ(to_json(*defaults).at("segmentation"), "auto");
+  auto bad = parse_job_options(nlohmann::json{{"segmentation", "charts"}});
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("segmentation"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace unfold

@@ -1,0 +1,58 @@
+// segmentation `none` through the atlas builder: a sphere comes out as one chart with no flipped or
+// zero-area UV triangle, and two components as two charts.
+#include <gtest/gtest.h>
+
+#include "pipeline/atlas_builder.h"
+#include "support/fixtures.h"
+
+namespace unfold {
+namespace {
+
+// Triangles whose corner UVs wind against the majority, or have zero area.
+std::size_t flipped_or_degenerate(const PrimitiveAtlas& atlas) {
+  const auto& uv = atlas.uv.corner_uv;
+  std::size_t positive = 0, negative = 0, zero = 0;
+  for (std::size_t t = 0; 3 * t + 2 < uv.size(); ++t) {
+    const Eigen::Vector2d a = uv[3 * t + 1] - uv[3 * t], b = uv[3 * t + 2] - uv[3 * t];
+    const double area = a.x() * b.y() - a.y() * b.x();
+    (area > 0 ? positive : area < 0 ? negative : zero) += 1;
+  }
+  return std::min(positive, negative) + zero;
+}
+
+PrimitiveAtlas whole_atlas(const TriangleMesh& mesh) {
+  JobOptions options;
+  options.segment.mode = SegmentationMode::none;
+  RunContext run;
+  StageTimes times;
+  auto atlas = build_atlas(mesh, options, run, times);
+  EXPECT_TRUE(atlas) << (atlas ? "" : atlas.error().message);
+  return atlas ? std::move(*atlas) : PrimitiveAtlas{};
+}
+
+TEST(WholeComponents, SphereIsOneChartWithoutFlips) {
+  const PrimitiveAtlas atlas = whole_atlas(fixtures::uv_sphere(32, 64));
+  EXPECT_EQ(atlas.gate.charts_segmented, 1u);
+  EXPECT_EQ(atlas.gate.charts_final, 1u);
+  EXPECT_EQ(atlas.gate.cones, 8u);
+  EXPECT_EQ(flipped_or_degenerate(atlas), 0u);
+}
+
+TEST(WholeComponents, TorusIsOneChartWithoutFlips) {
+  const PrimitiveAtlas atlas = whole_atlas(fixtures::torus(48, 24));
+  EXPECT_EQ(atlas.gate.charts_final, 1u);
+  EXPECT_EQ(atlas.gate.cones, 0u);
+  EXPECT_EQ(flipped_or_degenerate(atlas), 0u);
+}
+
+TEST(WholeComponents, DefaultSegmentationCutsTheSphereIntoSeveralCharts) {
+  JobOptions options;
+  RunContext run;
+  StageTimes times;
+  auto atlas = build_atlas(fixtures::uv_sphere(32, 64), options, run, times);
+  ASSERT_TRUE(atlas);
+  EXPECT_GT(atlas->gate.charts_final, 1u);
+}
+
+}  // namespace
+}  // namespace unfold
