@@ -12,7 +12,9 @@ const std::map<std::string_view, std::string> kOptionFlags = {
     {"--method", "method"}, {"--boundary", "boundary"}, {"--resolution", "resolution"},
     {"--padding", "padding"}, {"--uv-set", "uv_set"},  {"--format", "format"},
     {"--rotation", "rotation"}, {"--mip-levels", "mip_levels"}, {"--block-align", "block_align"},
-    {"--segmentation", "segmentation"},
+    {"--segmentation", "segmentation"}, {"--compression", "compression"},
+    {"--draco-position-bits", "draco_position_bits"}, {"--draco-normal-bits", "draco_normal_bits"},
+    {"--draco-uv-bits", "draco_uv_bits"},
 };
 
 // A whole decimal integer in [low, high].
@@ -99,6 +101,10 @@ Job options (the same names and ranges as the HTTP API, see proto/schemas/option
   --block-align BOOL   true: chart origins on 4x4 texel blocks (default false)
   --uv-set auto|N      write the UVs to TEXCOORD_N; auto = the first free set (default auto)
   --format glb|gltf    output container (default glb; gltf embeds the buffer as a data URI)
+  --compression MODE   auto (default: Draco inputs come back Draco-compressed), none, or draco
+                       (KHR_draco_mesh_compression for every primitive without morph targets)
+  --draco-position-bits N, --draco-normal-bits N, --draco-uv-bits N
+                       Draco quantization, 4..24 (defaults 16, 12, 16; a Draco input's grid is kept)
 
 Environment: UNFOLD_API_KEY   the API key when --api-key is not given.
 

@@ -1,6 +1,7 @@
 add_library(unfold_io STATIC
   accessor.cpp
   draco_decode.cpp
+  draco_encode.cpp
   glb.cpp
   read_drc.cpp
   read_gltf.cpp

@@ -50,9 +50,28 @@ Result<Scene> read_scene(std::span<const std::uint8_t> bytes, const ReadOptions&
 
 enum class OutputContainer { glb, gltf_embedded };
 
+//! Whether triangle primitives are written with KHR_draco_mesh_compression.
+enum class OutputCompression {
+  automatic,  //!< a primitive that was Draco-compressed (or came from a .drc file) is compressed again
+  none,       //!< plain accessors
+  draco,      //!< every triangle primitive without morph targets is compressed
+};
+
+//! Quantization of the float attributes Draco compresses lossily (bits per component, 4..24). Attributes
+//! whose values already lie on a Draco quantization grid (those of a Draco input) keep exactly that grid.
+struct DracoOptions {
+  int position_bits = 16;  //!< POSITION: the error is at most 2^-bits of the bounding box's largest side
+  int normal_bits = 12;    //!< NORMAL (octahedral encoding)
+  int uv_bits = 16;        //!< TEXCOORD_n, including the new UVs: error <= 2^-17 with UVs in [0, 1]
+  int color_bits = 10;     //!< float COLOR_n
+  int speed = 3;           //!< Draco's encoding/decoding speed, 0 (smallest) .. 10 (fastest)
+};
+
 struct WriteOptions {
   OutputContainer container = OutputContainer::glb;
   int uv_set = -1;  //!< -1 (auto): TEXCOORD_<first free>; n >= 0: write TEXCOORD_n (replacing it if present)
+  OutputCompression compression = OutputCompression::automatic;
+  DracoOptions draco;
 };
 
 //! New UVs of one primitive: 3 per triangle of ScenePrimitive::mesh_data, in corner order.
@@ -65,6 +84,7 @@ struct WrittenPrimitive {
   int uv_set = 0;                  //!< the TEXCOORD_n index written
   std::uint32_t vertices_in = 0;   //!< glTF vertices before seam splitting
   std::uint32_t vertices_out = 0;  //!< after
+  bool draco = false;              //!< written with KHR_draco_mesh_compression
 };
 
 struct WrittenScene {

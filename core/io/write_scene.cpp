@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "io/document.h"
+#include "io/draco_encode.h"
 #include "io/glb.h"
 
 namespace unfold {
@@ -202,17 +203,73 @@ json write_attributes(Output& out, const std::vector<NamedAttribute>& attributes
   return map;
 }
 
+//! An accessor without a bufferView: its values live in a Draco bitstream (KHR_draco_mesh_compression).
+std::uint64_t add_draco_accessor(Output& out, const AttributeData& data, std::uint32_t count, bool with_bounds) {
+  json accessor = {{"componentType", data.component_type}, {"count", count}, {"type", data.type}};
+  if (data.normalized) accessor["normalized"] = true;
+  if (with_bounds && data.count > 0) {
+    accessor["min"] = bound(data, false);
+    accessor["max"] = bound(data, true);
+  }
+  out.accessors->push_back(std::move(accessor));
+  return out.accessors->size() - 1;
+}
+
+//! The primitive's attributes and indices as one Draco bitstream plus accessors that describe its decoding.
+Status write_draco_primitive(const PrimitiveData& data, const Split& split, const std::string& uv_name,
+                             const DracoOptions& options, Output& out, json& target) {
+  std::vector<NamedAttribute> attributes;
+  for (const auto& a : data.attributes)
+    if (a.name != uv_name) attributes.push_back({a.name, gather(a.data, split.source)});
+  attributes.push_back({uv_name, split.uv});
+  std::sort(attributes.begin(), attributes.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  auto encoded = encode_draco(attributes, split.indices, options);
+  if (!encoded) return std::unexpected(encoded.error());
+  json accessors = json::object(), ids = json::object();
+  for (const auto& a : attributes) {
+    accessors[a.name] = add_draco_accessor(out, a.data, encoded->points, a.name == "POSITION");
+    ids[a.name] = encoded->attribute_ids.at(a.name);
+  }
+  AttributeData indices;
+  indices.type = "SCALAR";
+  indices.components = 1;
+  indices.component_type = encoded->points < 65535 ? kUnsignedShort : kUnsignedInt;
+  target["attributes"] = std::move(accessors);
+  target["indices"] = add_draco_accessor(out, indices, 3 * encoded->faces, false);
+  target["mode"] = 4;
+  if (!target.contains("extensions") || !target["extensions"].is_object()) target["extensions"] = json::object();
+  target["extensions"]["KHR_draco_mesh_compression"] = {{"bufferView", add_view(out, encoded->bytes, 0, 0)},
+                                                        {"attributes", std::move(ids)}};
+  return {};
+}
+
+//! Whether this primitive is written Draco-compressed: morph targets cannot be (KHR_draco_mesh_compression
+//! leaves them uncompressed, and Edgebreaker reorders the vertices they refer to).
+bool compress_primitive(const PrimitiveData& data, const json& target, InputFormat format,
+                        OutputCompression compression) {
+  if (!data.targets.empty() || compression == OutputCompression::none) return false;
+  if (compression == OutputCompression::draco) return true;
+  return format == InputFormat::drc ||
+         (target.contains("extensions") && target["extensions"].is_object() &&
+          target["extensions"].contains("KHR_draco_mesh_compression"));
+}
+
 Result<WrittenPrimitive> write_primitive(const ScenePrimitive& primitive, const PrimitiveData& data,
-                                         const PrimitiveUv& uv, int uv_set_option, Output& out,
-                                         json& target) {
+                                         const PrimitiveUv& uv, const WriteOptions& options, InputFormat format,
+                                         Output& out, json& target) {
   WrittenPrimitive written;
-  written.uv_set = chosen_uv_set(data, uv_set_option);
+  written.uv_set = chosen_uv_set(data, options.uv_set);
   written.vertices_in = static_cast<std::uint32_t>(primitive.mesh_data.positions.size());
   if (primitive.mesh_data.triangles.empty()) return written;  // nothing to index: left as it was
   auto split = split_vertices(primitive, uv);
   if (!split) return std::unexpected(split.error());
   written.vertices_out = static_cast<std::uint32_t>(split->source.size());
   const std::string uv_name = "TEXCOORD_" + std::to_string(written.uv_set);
+  if (compress_primitive(data, target, format, options.compression)) {
+    UNFOLD_RETURN_IF_ERROR(write_draco_primitive(data, *split, uv_name, options.draco, out, target));
+    written.draco = true;
+    return written;
+  }
   json attributes = write_attributes(out, data.attributes, *split, uv_name);
   attributes[uv_name] = add_accessor(out, split->uv, true, kArrayBuffer);
   target["attributes"] = std::move(attributes);
@@ -304,6 +361,15 @@ void drop_unused_draco(json& gltf) {
   }
 }
 
+//! Lists KHR_draco_mesh_compression in extensionsUsed and extensionsRequired (once each).
+void declare_draco(json& gltf) {
+  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+    if (!gltf.contains(key) || !gltf[key].is_array()) gltf[key] = json::array();
+    if (std::find(gltf[key].begin(), gltf[key].end(), "KHR_draco_mesh_compression") == gltf[key].end())
+      gltf[key].push_back("KHR_draco_mesh_compression");
+  }
+}
+
 Status check_uvs(const Scene& scene, std::span<const PrimitiveUv> uvs, const WriteOptions& options) {
   if (!scene.document) return fail(Errc::invalid_argument, "the scene has no document (not from read_scene)");
   if (uvs.size() != scene.primitives.size() || scene.document->primitives.size() != scene.primitives.size())
@@ -313,6 +379,10 @@ Status check_uvs(const Scene& scene, std::span<const PrimitiveUv> uvs, const Wri
     if (uvs[i].corner_uv.size() != scene.primitives[i].mesh_data.triangles.size() * 3)
       return fail(Errc::invalid_argument, "primitive " + std::to_string(i) + " needs 3 UVs per triangle");
   if (options.uv_set < -1) return fail(Errc::invalid_argument, "uv_set must be -1 or a TEXCOORD index");
+  const DracoOptions& d = options.draco;
+  for (int bits : {d.position_bits, d.normal_bits, d.uv_bits, d.color_bits})
+    if (bits < 4 || bits > 24) return fail(Errc::invalid_argument, "Draco quantization bits must be in 4..24");
+  if (d.speed < 0 || d.speed > 10) return fail(Errc::invalid_argument, "Draco speed must be in 0..10");
   return {};
 }
 
@@ -329,11 +399,14 @@ Result<WrittenScene> write_document(const Scene& scene, std::span<const Primitiv
   for (std::size_t i = 0; i < scene.primitives.size(); ++i) {
     const ScenePrimitive& primitive = scene.primitives[i];
     json& target = gltf["meshes"][primitive.mesh]["primitives"][primitive.primitive];
-    auto result = write_primitive(primitive, doc.primitives[i], uvs[i], options.uv_set, out, target);
+    auto result = write_primitive(primitive, doc.primitives[i], uvs[i], options, scene.format, out, target);
     if (!result) return std::unexpected(result.error());
     written.primitives.push_back(*result);
   }
-  drop_unused_draco(gltf);
+  if (std::any_of(written.primitives.begin(), written.primitives.end(), [](const auto& p) { return p.draco; }))
+    declare_draco(gltf);
+  else
+    drop_unused_draco(gltf);
   if (gltf["bufferViews"].empty()) gltf.erase("bufferViews");
   if (gltf["accessors"].empty()) gltf.erase("accessors");
   if (out.bin.empty()) {

@@ -113,6 +113,31 @@ Status parse_rotation(const json& value, JobOptions& options) {
   return {};
 }
 
+Status parse_compression(const json& value, JobOptions& options) {
+  if (value == "auto") options.output.compression = OutputCompression::automatic;
+  else if (value == "none") options.output.compression = OutputCompression::none;
+  else if (value == "draco") options.output.compression = OutputCompression::draco;
+  else return bad_option("compression", "\"auto\", \"none\" or \"draco\"", value);
+  return {};
+}
+
+const char* compression_name(OutputCompression compression) {
+  switch (compression) {
+    case OutputCompression::none: return "none";
+    case OutputCompression::draco: return "draco";
+    case OutputCompression::automatic: break;
+  }
+  return "auto";
+}
+
+//! The Draco quantization keys and the field each sets.
+int* draco_bits(const std::string& key, JobOptions& options) {
+  if (key == "draco_position_bits") return &options.output.draco.position_bits;
+  if (key == "draco_normal_bits") return &options.output.draco.normal_bits;
+  if (key == "draco_uv_bits") return &options.output.draco.uv_bits;
+  return nullptr;
+}
+
 Status parse_segmentation(const json& value, JobOptions& options) {
   if (value == "auto") options.segment.mode = SegmentationMode::grow;
   else if (value == "none") options.segment.mode = SegmentationMode::none;
@@ -145,6 +170,13 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options,
   if (key == "rotation") return parse_rotation(value, options);
   if (key == "block_align") return parse_block_align(value, options);
   if (key == "segmentation") return parse_segmentation(value, options);
+  if (key == "compression") return parse_compression(value, options);
+  if (int* bits = draco_bits(key, options)) {
+    auto n = integer_in(value, key, 4, 24);
+    if (!n) return std::unexpected(n.error());
+    *bits = *n;
+    return {};
+  }
   if (key == "mip_levels") {
     auto n = integer_in(value, key, 0, kMaxMipLevels);
     if (!n) return std::unexpected(n.error());
@@ -166,13 +198,14 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options,
   return fail(Errc::invalid_argument,
               "unknown option '" + utf8_safe(key) +
                   "' (known: method, boundary, segmentation, resolution, padding, rotation, mip_levels, block_align, "
-                  "uv_set, format)");
+                  "uv_set, format, compression, draco_position_bits, draco_normal_bits, draco_uv_bits)");
 }
 
 // A query/flag string as the JSON value its key takes: integers for the numeric keys, else the string.
 json typed_value(const std::string& key, const std::string& text) {
   const bool numeric =
-      key == "resolution" || key == "padding" || key == "mip_levels" || (key == "uv_set" && text != "auto");
+      key == "resolution" || key == "padding" || key == "mip_levels" || key.starts_with("draco_") ||
+      (key == "uv_set" && text != "auto");
   if (!numeric) return text;
   long long n = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
@@ -214,6 +247,10 @@ json to_json(const JobOptions& options) {
       {"block_align", options.pack.block_align},
       {"uv_set", uv_set},
       {"format", options.output.container == OutputContainer::glb ? "glb" : "gltf"},
+      {"compression", compression_name(options.output.compression)},
+      {"draco_position_bits", options.output.draco.position_bits},
+      {"draco_normal_bits", options.output.draco.normal_bits},
+      {"draco_uv_bits", options.output.draco.uv_bits},
   };
   if (const auto boundary = boundary_of(options.method))
     out["boundary"] = *boundary == BoundaryShape::square ? "square" : "circle";

@@ -59,6 +59,7 @@ json make_report(std::span<const PrimitiveReport> primitives, const JobOptions& 
     entry["uv_set"] = p.written.uv_set;
     entry["vertices_in"] = p.written.vertices_in;
     entry["vertices_out"] = p.written.vertices_out;
+    entry["compression"] = p.written.draco ? "draco" : "none";
     per_primitive.push_back(std::move(entry));
   }
   AtlasMetrics total = combine_atlases(atlases);

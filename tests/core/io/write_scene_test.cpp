@@ -87,7 +87,9 @@ TEST(WriteScene, CorpusRoundTripKeepsTrianglesUvsAndAttributes) {
       auto in = read_corpus(rel);
       ASSERT_TRUE(in) << in.error().message;
       const auto uvs = seamed_uvs(*in);
-      auto written = write_scene(*in, uvs, {});
+      WriteOptions plain;  // Draco output reorders vertices: draco_write_test.cpp checks it apart
+      plain.compression = OutputCompression::none;
+      auto written = write_scene(*in, uvs, plain);
       ASSERT_TRUE(written) << written.error().message;
       auto back = read_scene(written->bytes, {});  // self-contained: no resolver needed
       ASSERT_TRUE(back) << back.error().message << " at " << back.error().pointer;

@@ -82,7 +82,8 @@ json document(const AtlasMetrics& m) {
   summary["timings"] = {{"import", 0.1}, {"segment", 0.2},  {"unfold", 0.3}, {"pack", 0.1},
                         {"export", 0.1}, {"metrics", 0.05}, {"total", 0.85}};
   json prim = to_json(m);
-  prim.update({{"mesh", 0}, {"primitive", 0}, {"uv_set", 1}, {"vertices_in", 16}, {"vertices_out", 16}});
+  prim.update({{"mesh", 0}, {"primitive", 0}, {"uv_set", 1}, {"vertices_in", 16}, {"vertices_out", 16},
+               {"compression", "none"}});
   return {{"version", 1},
           {"summary", summary},
           {"primitives", json::array({prim})},
@@ -127,7 +128,8 @@ TEST(MetricsSchema, ListsExactlyTheKeysOfToJson) {
   for (const auto& r : s["$defs"]["chart"]["required"]) required.insert(r);
   EXPECT_EQ(required, chart);
   auto prim = keys_of(s["$defs"]["primitive"]["properties"]);
-  for (const char* k : {"mesh", "primitive", "uv_set", "vertices_in", "vertices_out"}) prim.erase(k);
+  for (const char* k : {"mesh", "primitive", "uv_set", "vertices_in", "vertices_out", "compression"})
+    prim.erase(k);
   EXPECT_EQ(prim, atlas);
   atlas.erase("charts_detail");
   atlas.insert("timings");

@@ -162,3 +162,29 @@ TEST(JobOptions, SegmentationAutoOrNone) {
 
 }  // namespace
 }  // namespace unfold
+
+namespace unfold {
+namespace {
+
+TEST(JobOptions, CompressionAndDracoBits) {
+  auto draco = parse_job_options(std::map<std::string, std::string>{
+      {"compression", "draco"}, {"draco_uv_bits", "12"}, {"draco_position_bits", "20"}});
+  ASSERT_TRUE(draco) << draco.error().message;
+  EXPECT_EQ(draco->output.compression, OutputCompression::draco);
+  EXPECT_EQ(draco->output.draco.uv_bits, 12);
+  EXPECT_EQ(draco->output.draco.position_bits, 20);
+  EXPECT_EQ(to_json(*draco).at("compression"), "draco");
+  auto defaults = parse_job_options(nlohmann::json::object());
+  ASSERT_TRUE(defaults);
+  EXPECT_EQ(defaults->output.compression, OutputCompression::automatic);
+  EXPECT_EQ(to_json(*defaults).at("compression"), "auto");
+  for (const auto& bad : {nlohmann::json{{"compression", "zip"}}, nlohmann::json{{"draco_uv_bits", 3}},
+                          nlohmann::json{{"draco_normal_bits", 25}}}) {
+    auto options = parse_job_options(bad);
+    ASSERT_FALSE(options) << bad.dump();
+    EXPECT_NE(options.error().message.find(bad.begin().key()), std::string::npos) << options.error().message;
+  }
+}
+
+}  // namespace
+}  // namespace unfold
