@@ -16,6 +16,7 @@ std::string_view method_name(const MethodOptions& options) {
         if constexpr (std::is_same_v<T, ScpOptions>) return "scp";
         if constexpr (std::is_same_v<T, ArapOptions>) return "arap";
         if constexpr (std::is_same_v<T, SlimOptions>) return "slim";
+        if constexpr (std::is_same_v<T, BffOptions>) return "bff";
       },
       options);
 }
@@ -28,13 +29,16 @@ Result<MethodOptions> method_from_name(std::string_view name) {
   if (name == "scp") return MethodOptions{ScpOptions{}};
   if (name == "arap") return MethodOptions{ArapOptions{}};
   if (name == "slim") return MethodOptions{SlimOptions{}};
+  if (name == "bff") return MethodOptions{BffOptions{}};
   return fail(Errc::invalid_argument, "unknown parameterization method '" + std::string(name) +
-                                          "' (known: lscm, tutte, floater, harmonic, scp, arap, slim)");
+                                          "' (known: lscm, tutte, floater, harmonic, scp, arap, slim, bff)");
 }
 
 bool fixes_boundary(const MethodOptions& options) {
   return std::holds_alternative<TutteOptions>(options) || std::holds_alternative<FloaterOptions>(options) ||
-         std::holds_alternative<HarmonicOptions>(options);
+         std::holds_alternative<HarmonicOptions>(options) ||
+         (std::holds_alternative<BffOptions>(options) &&
+          std::get<BffOptions>(options).boundary != BffBoundary::free);
 }
 
 Result<ChartUv> parameterize(const Chart& chart, const MethodOptions& options, RunContext& run) {
@@ -48,6 +52,7 @@ Result<ChartUv> parameterize(const Chart& chart, const MethodOptions& options, R
         if constexpr (std::is_same_v<T, ScpOptions>) return scp(chart, o, run);
         if constexpr (std::is_same_v<T, ArapOptions>) return arap(chart, o, run);
         if constexpr (std::is_same_v<T, SlimOptions>) return slim(chart, o, run);
+        if constexpr (std::is_same_v<T, BffOptions>) return bff(chart, o, run);
       },
       options);
 }

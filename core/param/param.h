@@ -9,6 +9,7 @@
 #include "common/run_context.h"
 #include "mesh/chart.h"
 #include "param/arap.h"
+#include "param/bff.h"
 #include "param/floater.h"
 #include "param/harmonic.h"
 #include "param/lscm.h"
@@ -19,16 +20,17 @@
 namespace unfold {
 
 using MethodOptions = std::variant<LscmOptions, TutteOptions, FloaterOptions, HarmonicOptions, ScpOptions,
-                                   ArapOptions, SlimOptions>;
+                                   ArapOptions, SlimOptions, BffOptions>;
 
-//! The method's name as used in requests ("lscm", "tutte", "floater", "harmonic", "scp", "arap", "slim").
+//! The method's name as used in requests ("lscm", "tutte", "floater", "harmonic", "scp", "arap", "slim", "bff").
 std::string_view method_name(const MethodOptions& options);
 
 //! Default options of the method with that name, or invalid_argument naming the known methods.
 Result<MethodOptions> method_from_name(std::string_view name);
 
-//! True for methods that fix the boundary to a convex shape (tutte, floater, harmonic): their distortion
-//! is the price of that guarantee, so the quality gate judges them on flips and overlaps only.
+//! True for methods that fix the boundary to a convex shape (tutte, floater, harmonic; bff with a disk or
+//! rectangle boundary): their distortion is the price of that guarantee, so the quality gate judges them on
+//! flips and overlaps only.
 bool fixes_boundary(const MethodOptions& options);
 
 //! Runs the chosen method. Preconditions of every method: the chart is a disc with >= 1 triangle.
