@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -279,6 +280,9 @@ TEST(Bff, AngleDistortionWithinTwoPercentOfLscm) {
   compare_with_lscm(to_chart(gaussian_bump(40, 0.3, 0.2)), "gaussian_bump");
 }
 
+// Not smooth, but measured: on a bed of nails BFF's qc is 15 % below LSCM's (88.6 against 103.9), no flip.
+TEST(Bff, SpikyDiscNoWorseThanLscm) { compare_with_lscm(to_chart(spiky_disc(60, 7, 0.5)), "spiky_disc(60,7,0.5)"); }
+
 TEST(Bff, AngleDistortionWithinTwoPercentOfLscmOnOpenSpotHead) {
   UNFOLD_REQUIRE_CORPUS_FILE("scans/spot_head_open.glb");
   const std::optional<Chart> chart = corpus_disc("scans/spot_head_open.glb");
@@ -359,6 +363,36 @@ TEST(Bff, ConeScaleFactorsFlattenACutChart) {
   std::printf("cone: cut sides differ by %.3g (relative), flips %d\n", worst, count_flipped(cut, uv->uv));
   EXPECT_LT(worst, 1e-3);
   EXPECT_EQ(count_flipped(cut, uv->uv), 0);
+}
+
+// By hand (--gtest_also_run_disabled_tests): seconds on 1M-triangle discs next to LSCM's on the same chart.
+void time_against_lscm(const Chart& chart, const std::string& name) {
+  auto seconds = [](auto&& f) {
+    const auto start = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  RunContext run;
+  Result<ChartUv> ref = fail(Errc::internal, "not run");
+  const double t_lscm = seconds([&] { ref = lscm(chart, {}, run); });
+  ASSERT_TRUE(ref) << ref.error().message;
+  const ChartGate g = check_chart(chart.positions, chart.triangles, ref->uv);
+  std::printf("%s, %zu triangles: lscm %.2f s (flips %llu, qc %.5f)\n", name.c_str(), chart.triangles.size(),
+              t_lscm, static_cast<unsigned long long>(g.flipped), g.qc_mean);
+  for (BffBoundary shape : {BffBoundary::free, BffBoundary::disk, BffBoundary::rectangle}) {
+    Result<ChartUv> uv = fail(Errc::internal, "not run");
+    const double t = seconds([&] { uv = bff(chart, {.boundary = shape}, run); });
+    ASSERT_TRUE(uv) << uv.error().message;
+    const ChartGate gate = check_chart(chart.positions, chart.triangles, uv->uv);
+    std::printf("  bff %-9s %.2f s (iterations %d, residual %.2g, flips %llu, qc %.5f)\n",
+                shape == BffBoundary::free ? "free" : shape == BffBoundary::disk ? "disk" : "rectangle", t,
+                uv->iterations, uv->residual, static_cast<unsigned long long>(gate.flipped), gate.qc_mean);
+  }
+}
+
+TEST(Bff, DISABLED_MillionTriangleTiming) {
+  time_against_lscm(to_chart(gaussian_bump(708, 0.3, 0.2)), "gaussian_bump(708)");
+  time_against_lscm(to_chart(jittered_grid(708, 0.2, 0.05)), "jittered_grid(708, 0.2, 0.05)");
 }
 
 TEST(Bff, CancelledRunStops) {
