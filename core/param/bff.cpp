@@ -42,13 +42,13 @@ constexpr double kTargetResidual = 1e-14;
 //! The cotangent Laplacian of a disc chart with its unknowns numbered interior first, then the boundary loop,
 //! the curvatures in the same order, and the factorizations built from it (each once, on demand).
 struct Problem {
-  std::vector<VertexIndex> loop;     //!< boundary loop, chart on the left, from the smallest vertex index
-  std::vector<std::int64_t> row;     //!< chart vertex -> unknown, -1 when used by no triangle
-  std::int64_t interior = 0;         //!< rows [0, interior) are interior vertices, the loop follows
-  SpMat laplacian;                   //!< full, symmetric positive semi-definite: (L u)_i = sum w_ij (u_i - u_j)
-  SpMat l_ii, l_ib, l_bi, l_bb;      //!< its blocks
-  Vec curvature;                     //!< angle defect 2 pi - sum(theta) inside, pi - sum(theta) on the boundary
-  std::vector<double> lengths;       //!< 3D length of boundary edge k (loop[k] -> loop[k+1]), floored
+  std::vector<VertexIndex> loop;  //!< boundary loop, chart on the left, from the smallest vertex index
+  std::vector<std::int64_t> row;  //!< chart vertex -> unknown, -1 when used by no triangle
+  std::int64_t interior = 0;      //!< rows [0, interior) are interior vertices, the loop follows
+  SpMat laplacian;                //!< full, symmetric positive semi-definite: (L u)_i = sum w_ij (u_i - u_j)
+  SpMat l_ii, l_ib, l_bi, l_bb;   //!< its blocks
+  Vec curvature;                  //!< angle defect 2 pi - sum(theta) inside, pi - sum(theta) on the boundary
+  std::vector<double> lengths;    //!< 3D length of boundary edge k (loop[k] -> loop[k+1]), floored
   std::unique_ptr<SparseSpdSolver> dirichlet;  //!< factorization of L_II
   std::unique_ptr<SparseSpdSolver> neumann;    //!< of L without its last row and column (one vertex pinned)
   SpMat pinned;                                //!< that matrix
@@ -66,7 +66,8 @@ void number_vertices(const Chart& chart, Problem& p) {
   p.interior = 0;
   for (std::size_t v = 0; v < used.size(); ++v)
     if (used[v] && !on_boundary[v]) p.row[v] = p.interior++;
-  for (std::size_t k = 0; k < p.loop.size(); ++k) p.row[p.loop[k]] = p.interior + static_cast<std::int64_t>(k);
+  for (std::size_t k = 0; k < p.loop.size(); ++k)
+    p.row[p.loop[k]] = p.interior + static_cast<std::int64_t>(k);
 }
 
 //! The cotangent Laplacian and the angle sums from one pass over the triangles.
@@ -78,7 +79,8 @@ void assemble(const Chart& chart, Problem& p) {
   for (const Triangle& t : chart.triangles) {
     const Eigen::Vector3d* q[3] = {&chart.positions[t[0]], &chart.positions[t[1]], &chart.positions[t[2]]};
     const double twice_area = (*q[1] - *q[0]).cross(*q[2] - *q[0]).norm();
-    const double size = (*q[1] - *q[0]).squaredNorm() + (*q[2] - *q[1]).squaredNorm() + (*q[0] - *q[2]).squaredNorm();
+    const double size =
+        (*q[1] - *q[0]).squaredNorm() + (*q[2] - *q[1]).squaredNorm() + (*q[0] - *q[2]).squaredNorm();
     const double denom = std::max(twice_area, kMinShape * size);
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d a = *q[(k + 1) % 3] - *q[k], b = *q[(k + 2) % 3] - *q[k];
@@ -132,7 +134,8 @@ Result<Problem> setup(const Chart& chart, RunContext& run) {
 }
 
 //! x with A x = b from a factorization of A, refined while the residual shrinks; records the residual.
-Result<Vec> refined_solve(SparseSpdSolver& solver, const SpMat& a, const Vec& b, Problem& p, RunContext& run) {
+Result<Vec> refined_solve(SparseSpdSolver& solver, const SpMat& a, const Vec& b, Problem& p,
+                          RunContext& run) {
   const double b_norm = b.norm();
   if (!(b_norm > 0.0)) return Vec(Vec::Zero(b.size()));
   auto x = solver.solve(b);
@@ -211,8 +214,9 @@ std::vector<double> scaled_lengths(const Problem& p, const Vec& u_b) {
   const std::size_t nb = boundary_size(p);
   std::vector<double> out(nb);
   for (std::size_t k = 0; k < nb; ++k)
-    out[k] = std::exp(0.5 * (u_b[static_cast<std::int64_t>(k)] + u_b[static_cast<std::int64_t>((k + 1) % nb)])) *
-             p.lengths[k];
+    out[k] =
+        std::exp(0.5 * (u_b[static_cast<std::int64_t>(k)] + u_b[static_cast<std::int64_t>((k + 1) % nb)])) *
+        p.lengths[k];
   return out;
 }
 
@@ -270,7 +274,8 @@ std::vector<std::size_t> rectangle_corners(const Chart& chart, const Problem& p)
     if (distance < best_distance[w]) best_distance[w] = distance, corner[w] = k;
   }
   if (std::find(corner.begin(), corner.end(), nb) == corner.end()) return corner;
-  const std::vector<Eigen::Vector2d> square = param_detail::place_on_shape(chart, p.loop, BoundaryShape::square);
+  const std::vector<Eigen::Vector2d> square =
+      param_detail::place_on_shape(chart, p.loop, BoundaryShape::square);
   corner.clear();
   for (std::size_t k = 0; k < nb; ++k)
     if ((square[k].x() == 0.0 || square[k].x() == 1.0) && (square[k].y() == 0.0 || square[k].y() == 1.0))
@@ -281,7 +286,8 @@ std::vector<std::size_t> rectangle_corners(const Chart& chart, const Problem& p)
 //! Rectangle: pi/2 at the four corners, 0 elsewhere.
 Vec rectangle_angles(const Chart& chart, const Problem& p) {
   Vec angles = Vec::Zero(static_cast<std::int64_t>(boundary_size(p)));
-  for (const std::size_t k : rectangle_corners(chart, p)) angles[static_cast<std::int64_t>(k)] = 0.5 * std::numbers::pi;
+  for (const std::size_t k : rectangle_corners(chart, p))
+    angles[static_cast<std::int64_t>(k)] = 0.5 * std::numbers::pi;
   return angles;
 }
 
@@ -323,7 +329,8 @@ Result<ChartUv> from_angles(const Chart& chart, Problem& p, const Vec& angles, b
   return extend(chart, p, *boundary, preserve_area, run);
 }
 
-Result<ChartUv> from_scale(const Chart& chart, Problem& p, const Vec& u_b, bool preserve_area, RunContext& run) {
+Result<ChartUv> from_scale(const Chart& chart, Problem& p, const Vec& u_b, bool preserve_area,
+                           RunContext& run) {
   auto angles = angles_from_scale(p, u_b, run);
   if (!angles) return std::unexpected(angles.error());
   auto boundary = curve(p, *angles, u_b);
@@ -367,8 +374,9 @@ Result<ChartUv> bff_with_boundary(const Chart& chart, const BffBoundaryData& dat
   }
   if (data.kind == BffData::scale_factors) return from_scale(chart, *p, values, preserve_area, run);
   if (!(std::abs(values.sum() - kTwoPi) <= kAngleSumTolerance))
-    return fail(Errc::invalid_argument, "bff: the exterior angles sum to " + std::to_string(values.sum()) +
-                                            ", not 2 pi");
+    return fail(Errc::invalid_argument,
+                "bff: the exterior angles sum to " + std::to_string(values.sum()) + ", not 2 pi");
+  values.array() -= (values.sum() - kTwoPi) / static_cast<double>(nb);  // exactly 2 pi: the curve closes
   return from_angles(chart, *p, values, preserve_area, run);
 }
 
@@ -380,7 +388,8 @@ Result<std::vector<double>> bff_cone_scale_factors(const Chart& chart, const std
   if (!p) return std::unexpected(p.error());
   Vec target = Vec::Zero(p->interior);
   for (const BffCone& cone : cones) {
-    if (cone.vertex >= chart.positions.size() || p->row[cone.vertex] < 0 || p->row[cone.vertex] >= p->interior)
+    if (cone.vertex >= chart.positions.size() || p->row[cone.vertex] < 0 ||
+        p->row[cone.vertex] >= p->interior)
       return fail(Errc::invalid_argument, "bff: a cone is not an interior vertex of the chart");
     if (!std::isfinite(cone.angle_defect) || !(cone.angle_defect < kTwoPi))
       return fail(Errc::invalid_argument, "bff: a cone's angle defect must be finite and below 2 pi");

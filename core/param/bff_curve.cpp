@@ -90,7 +90,8 @@ std::vector<Eigen::Vector2d> inscribed_polygon(const std::vector<double>& chord_
     radius /= 2.0 * std::numbers::pi;
   } else {
     // The radius back from the angles, averaged over the chords (each gives l / (2 sin(theta / 2))).
-    for (std::size_t k = 0; k < theta.size(); ++k) radius += chord_lengths[k] / (2.0 * std::sin(0.5 * theta[k]));
+    for (std::size_t k = 0; k < theta.size(); ++k)
+      radius += chord_lengths[k] / (2.0 * std::sin(0.5 * theta[k]));
     radius /= static_cast<double>(theta.size());
   }
   std::vector<Eigen::Vector2d> polygon(theta.size());

@@ -1,8 +1,8 @@
 #pragma once
-//! The boundary curves of boundary first flattening (`bff`): a closed polygon built from target exterior angles
-//! and edge lengths, with the smallest length change that makes it close (Sawhney & Crane 2017, section 4.1),
-//! and the polygon inscribed in a circle with given chord lengths (the `disk` boundary). Exposed so that tests
-//! can check the construction's own invariants.
+//! The boundary curves of boundary first flattening (`bff`): a closed polygon built from target exterior
+//! angles and edge lengths, with the smallest length change that makes it close (Sawhney & Crane 2017,
+//! section 4.1), and the polygon inscribed in a circle with given chord lengths (the `disk` boundary).
+//! Exposed so that tests can check the construction's own invariants.
 
 #include <Eigen/Core>
 #include <vector>

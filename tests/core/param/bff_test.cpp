@@ -1,8 +1,8 @@
 // Boundary first flattening against invariants that could fail: planar and developable charts come out
 // isometric, a disk boundary lies on one circle, a rectangle has four right-angle corners and straight sides,
-// prescribed exterior angles are met exactly and prescribed scale factors up to the closure change (whose form
-// is checked), the angle distortion stays within 2 % of LSCM's on smooth patches, cones, cancellation and bad
-// input.
+// prescribed exterior angles are met exactly and prescribed scale factors up to the closure change (whose
+// form is checked), the angle distortion stays within 2 % of LSCM's on smooth patches, cones, cancellation
+// and bad input.
 #include "param/bff.h"
 
 #include <gtest/gtest.h>
@@ -48,7 +48,8 @@ std::vector<double> uv_turns(const std::vector<VertexIndex>& loop, const std::ve
   const std::size_t n = loop.size();
   std::vector<double> turn(n);
   for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector2d in = uv[loop[k]] - uv[loop[(k + n - 1) % n]], out = uv[loop[(k + 1) % n]] - uv[loop[k]];
+    const Eigen::Vector2d in = uv[loop[k]] - uv[loop[(k + n - 1) % n]],
+                          out = uv[loop[(k + 1) % n]] - uv[loop[k]];
     turn[k] = std::atan2(cross2(in, out), in.dot(out));
   }
   return turn;
@@ -175,7 +176,8 @@ TEST(Bff, PrescribedExteriorAnglesAreReproduced) {
     const double dual = 0.5 * (s[k + 1] - s[k] + (k == 0 ? total - s[loop.size() - 1] : s[k] - s[k - 1]));
     sum += target[k] = dual * (1.0 + 0.5 * std::sin(2.0 * kPi * 3.0 * s[k] / total));
   }
-  BffBoundaryData data{.kind = BffData::exterior_angles, .values = std::vector<double>(chart.positions.size(), 0.0)};
+  BffBoundaryData data{.kind = BffData::exterior_angles,
+                       .values = std::vector<double>(chart.positions.size(), 0.0)};
   for (std::size_t k = 0; k < loop.size(); ++k) data.values[loop[k]] = target[k] *= 2.0 * kPi / sum;
   RunContext run;
   auto uv = bff_with_boundary(chart, data, false, run);
@@ -183,14 +185,24 @@ TEST(Bff, PrescribedExteriorAnglesAreReproduced) {
   const std::vector<double> turn = uv_turns(loop, uv->uv);
   double worst = 0.0;
   for (std::size_t k = 0; k < loop.size(); ++k) worst = std::max(worst, std::abs(turn[k] - target[k]));
-  std::printf("prescribed angles: worst turn error %.3g rad, flips %d\n", worst, count_flipped(chart, uv->uv));
+  std::printf("prescribed angles: worst turn error %.3g rad, flips %d\n", worst,
+              count_flipped(chart, uv->uv));
   EXPECT_LT(worst, 1e-8);
   EXPECT_EQ(count_flipped(chart, uv->uv), 0);
+  // A sum off by less than the tolerance is accepted, the excess spread evenly over the boundary.
+  data.values[loop[0]] += 5e-7;
+  auto nudged = bff_with_boundary(chart, data, false, run);
+  ASSERT_TRUE(nudged) << nudged.error().message;
+  const std::vector<double> nudged_turn = uv_turns(loop, nudged->uv);
+  const double spread = 5e-7 / static_cast<double>(loop.size());
+  EXPECT_NEAR(nudged_turn[0], target[0] + 5e-7 - spread, 1e-12);
+  EXPECT_NEAR(nudged_turn[1], target[1] - spread, 1e-12);
 }
 
 TEST(Bff, PrescribedConstantScaleIsExactOnAPlanarPatch) {
   const Chart chart = to_chart(jittered_plane(12, 8));
-  BffBoundaryData data{.kind = BffData::scale_factors, .values = std::vector<double>(chart.positions.size(), 0.3)};
+  BffBoundaryData data{.kind = BffData::scale_factors,
+                       .values = std::vector<double>(chart.positions.size(), 0.3)};
   RunContext run;
   auto uv = bff_with_boundary(chart, data, false, run);
   ASSERT_TRUE(uv) << uv.error().message;
@@ -205,14 +217,17 @@ TEST(Bff, PrescribedConstantScaleIsExactOnAPlanarPatch) {
   EXPECT_LT(edge_length_error(chart, uv->uv, std::exp(0.3)), 1e-6);  // the whole patch, scaled by e^0.3
 }
 
-// With varying u the polygon does not close by itself: the lengths then differ from e^{(u_i+u_j)/2} l_ij by the
-// paper's least change, l_ij (a cos phi + b sin phi) with phi the edge's direction; nothing else may differ.
+// With varying u the polygon does not close by itself: the lengths then differ from e^{(u_i+u_j)/2} l_ij by
+// the paper's least change, l_ij (a cos phi + b sin phi) with phi the edge's direction; nothing else may
+// differ.
 TEST(Bff, PrescribedScaleFactorsAreMetUpToTheClosureChange) {
   const Chart chart = to_chart(jittered_hemisphere(14, 36, 0.01));
   const std::vector<VertexIndex> loop = loop_of(chart);
   const std::vector<double> s = arc_length(chart, loop);
-  BffBoundaryData data{.kind = BffData::scale_factors, .values = std::vector<double>(chart.positions.size(), 0.0)};
-  for (std::size_t k = 0; k < loop.size(); ++k) data.values[loop[k]] = 0.2 * std::sin(2.0 * kPi * s[k] / s.back());
+  BffBoundaryData data{.kind = BffData::scale_factors,
+                       .values = std::vector<double>(chart.positions.size(), 0.0)};
+  for (std::size_t k = 0; k < loop.size(); ++k)
+    data.values[loop[k]] = 0.2 * std::sin(2.0 * kPi * s[k] / s.back());
   RunContext run;
   auto uv = bff_with_boundary(chart, data, false, run);
   ASSERT_TRUE(uv) << uv.error().message;
@@ -230,7 +245,8 @@ TEST(Bff, PrescribedScaleFactorsAreMetUpToTheClosureChange) {
   const Eigen::Vector2d ab = basis.colPivHouseholderQr().solve(change);
   const double unexplained = (basis * ab - change).norm() / target.norm();
   const double relative_change = change.norm() / target.norm();
-  std::printf("prescribed u: closure change %.3g of the lengths, unexplained %.3g\n", relative_change, unexplained);
+  std::printf("prescribed u: closure change %.3g of the lengths, unexplained %.3g\n", relative_change,
+              unexplained);
   EXPECT_LT(unexplained, 1e-8);
   EXPECT_LT(relative_change, 0.02);
   EXPECT_EQ(count_flipped(chart, uv->uv), 0);
@@ -265,11 +281,12 @@ void compare_with_lscm(const Chart& chart, const std::string& name) {
   const ChartUv uv = run_bff(chart);
   const ChartGate gate_lscm = check_chart(chart.positions, chart.triangles, ref->uv);
   const ChartGate gate = check_chart(chart.positions, chart.triangles, uv.uv);
-  std::printf("%-24s qc bff %.5f lscm %.5f (ratio %.4f) | L2 bff %.4f lscm %.4f | area bff %.4f lscm %.4f | "
-              "flips %llu overlap %d\n",
-              name.c_str(), gate.qc_mean, gate_lscm.qc_mean, gate.qc_mean / gate_lscm.qc_mean, gate.stretch_l2,
-              gate_lscm.stretch_l2, mean_abs_log_area_ratio(chart, uv.uv), mean_abs_log_area_ratio(chart, ref->uv),
-              static_cast<unsigned long long>(gate.flipped), gate.self_overlap ? 1 : 0);
+  std::printf(
+      "%-24s qc bff %.5f lscm %.5f (ratio %.4f) | L2 bff %.4f lscm %.4f | area bff %.4f lscm %.4f | "
+      "flips %llu overlap %d\n",
+      name.c_str(), gate.qc_mean, gate_lscm.qc_mean, gate.qc_mean / gate_lscm.qc_mean, gate.stretch_l2,
+      gate_lscm.stretch_l2, mean_abs_log_area_ratio(chart, uv.uv), mean_abs_log_area_ratio(chart, ref->uv),
+      static_cast<unsigned long long>(gate.flipped), gate.self_overlap ? 1 : 0);
   EXPECT_LT(gate.qc_mean, 1.02 * gate_lscm.qc_mean) << name;
   EXPECT_EQ(gate.flipped, 0u) << name;
 }
@@ -281,7 +298,9 @@ TEST(Bff, AngleDistortionWithinTwoPercentOfLscm) {
 }
 
 // Not smooth, but measured: on a bed of nails BFF's qc is 15 % below LSCM's (88.6 against 103.9), no flip.
-TEST(Bff, SpikyDiscNoWorseThanLscm) { compare_with_lscm(to_chart(spiky_disc(60, 7, 0.5)), "spiky_disc(60,7,0.5)"); }
+TEST(Bff, SpikyDiscNoWorseThanLscm) {
+  compare_with_lscm(to_chart(spiky_disc(60, 7, 0.5)), "spiky_disc(60,7,0.5)");
+}
 
 TEST(Bff, AngleDistortionWithinTwoPercentOfLscmOnOpenSpotHead) {
   UNFOLD_REQUIRE_CORPUS_FILE("scans/spot_head_open.glb");
@@ -323,8 +342,9 @@ TEST(Bff, SmallChartsWithoutInteriorVertices) {
 }
 
 TEST(Bff, ConeScaleFactorsFlattenACutChart) {
-  // A flat n x n grid with a cone of defect pi/2 at its centre, cut along the row from the centre to the right
-  // edge: the tip of the cut must turn by -pi/2 (cone angle 3 pi/2) and the two sides of the cut must match.
+  // A flat n x n grid with a cone of defect pi/2 at its centre, cut along the row from the centre to the
+  // right edge: the tip of the cut must turn by -pi/2 (cone angle 3 pi/2) and the two sides of the cut must
+  // match.
   const int n = 16, c = n / 2;
   const Chart flat = to_chart(fixtures::grid_plane(n, n));
   auto id = [&](int i, int j) { return static_cast<VertexIndex>(j * (n + 1) + i); };
@@ -342,7 +362,8 @@ TEST(Bff, ConeScaleFactorsFlattenACutChart) {
     values.push_back((*u)[id(i, c)]);
   }
   for (Triangle& t : cut.triangles) {
-    const Eigen::Vector3d centroid = (flat.positions[t[0]] + flat.positions[t[1]] + flat.positions[t[2]]) / 3.0;
+    const Eigen::Vector3d centroid =
+        (flat.positions[t[0]] + flat.positions[t[1]] + flat.positions[t[2]]) / 3.0;
     if (centroid.y() > 0.5 || centroid.x() < 0.5) continue;
     for (VertexIndex& v : t)
       if (copy[v] != kNone) v = copy[v];
@@ -385,8 +406,10 @@ void time_against_lscm(const Chart& chart, const std::string& name) {
     ASSERT_TRUE(uv) << uv.error().message;
     const ChartGate gate = check_chart(chart.positions, chart.triangles, uv->uv);
     std::printf("  bff %-9s %.2f s (iterations %d, residual %.2g, flips %llu, qc %.5f)\n",
-                shape == BffBoundary::free ? "free" : shape == BffBoundary::disk ? "disk" : "rectangle", t,
-                uv->iterations, uv->residual, static_cast<unsigned long long>(gate.flipped), gate.qc_mean);
+                shape == BffBoundary::free   ? "free"
+                : shape == BffBoundary::disk ? "disk"
+                                             : "rectangle",
+                t, uv->iterations, uv->residual, static_cast<unsigned long long>(gate.flipped), gate.qc_mean);
   }
 }
 
@@ -419,8 +442,9 @@ TEST(Bff, RejectsBadInput) {
   EXPECT_EQ(bff(to_chart(fixtures::uv_sphere(6, 12)), {}, run).error().code, Errc::unprocessable);
 
   const Chart chart = to_chart(fixtures::grid_plane(4, 4));
-  EXPECT_EQ(bff_with_boundary(chart, {.kind = BffData::scale_factors, .values = {0.0}}, true, run).error().code,
-            Errc::invalid_argument);
+  EXPECT_EQ(
+      bff_with_boundary(chart, {.kind = BffData::scale_factors, .values = {0.0}}, true, run).error().code,
+      Errc::invalid_argument);
   BffBoundaryData wrong_sum{.kind = BffData::exterior_angles, .values = std::vector<double>(25, 0.1)};
   EXPECT_EQ(bff_with_boundary(chart, wrong_sum, true, run).error().code, Errc::invalid_argument);
   BffBoundaryData not_finite{.kind = BffData::scale_factors, .values = std::vector<double>(25, 0.0)};
