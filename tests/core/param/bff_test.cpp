@@ -339,6 +339,13 @@ TEST(Bff, SmallChartsWithoutInteriorVertices) {
   Chart two = to_chart(fixtures::grid_plane(1, 1));
   const ChartUv uv = run_bff(two, {.boundary = BffBoundary::rectangle, .preserve_area = false});
   EXPECT_LT(edge_length_error(two, uv.uv), 1e-12);  // a unit square is its own rectangle
+  // A vertex used by no triangle is ignored (and placed inside the boundary's bounds).
+  Chart spare = to_chart(fixtures::hemisphere(6, 12));
+  spare.positions.push_back({5.0, 5.0, 5.0});
+  const ChartUv with_spare = run_bff(spare);
+  ASSERT_EQ(with_spare.uv.size(), spare.positions.size());
+  EXPECT_TRUE(with_spare.uv.back().allFinite());
+  EXPECT_EQ(count_flipped(spare, with_spare.uv), 0);
 }
 
 TEST(Bff, ConeScaleFactorsFlattenACutChart) {
@@ -382,7 +389,7 @@ TEST(Bff, ConeScaleFactorsFlattenACutChart) {
     worst = std::max(worst, std::abs(upper - lower) / upper);
   }
   std::printf("cone: cut sides differ by %.3g (relative), flips %d\n", worst, count_flipped(cut, uv->uv));
-  EXPECT_LT(worst, 1e-3);
+  EXPECT_LT(worst, 1e-6);
   EXPECT_EQ(count_flipped(cut, uv->uv), 0);
 }
 
