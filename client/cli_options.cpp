@@ -88,9 +88,10 @@ Options:
   -h, --help           this text
 
 Job options (the same names and ranges as the HTTP API, see proto/schemas/options.schema.json):
-  --method NAME        flattening method: lscm (default), scp, arap, slim (free boundary), tutte, floater,
-                       harmonic (boundary fixed to a convex shape; tutte and floater never flip)
-  --boundary SHAPE     circle (default) or square: the fixed boundary of tutte, floater and harmonic
+  --method NAME        flattening method: lscm (default), scp, arap, slim, bff (free boundary), tutte,
+                       floater, harmonic (boundary fixed to a convex shape; tutte and floater never flip)
+  --boundary SHAPE     circle (default) or square: the fixed boundary of tutte, floater and harmonic;
+                       free (default), disk or rectangle for bff
   --segmentation MODE  auto (default: grown charts) or none (one chart per connected component, cut
                        where topology requires and through cone vertices on closed genus-0 parts)
   --resolution N       atlas resolution in texels, 16..8192 (default 1024)

@@ -47,13 +47,12 @@ Status parse_method(const json& value, JobOptions& options) {
 //! The options that only some methods take, held until every key is read (keys arrive sorted, so "boundary"
 //! comes before "method").
 struct MethodSpecific {
-  std::optional<BoundaryShape> boundary;
+  std::optional<std::string> boundary;
 };
 
 Status parse_boundary(const json& value, MethodSpecific& specific) {
-  if (value == "circle") specific.boundary = BoundaryShape::circle;
-  else if (value == "square") specific.boundary = BoundaryShape::square;
-  else return bad_option("boundary", "\"circle\" or \"square\"", value);
+  if (!value.is_string()) return bad_option("boundary", "a boundary shape such as \"circle\"", value);
+  specific.boundary = value.get<std::string>();
   return {};
 }
 
@@ -61,30 +60,47 @@ template <class T>
 constexpr bool kHasBoundary = std::is_same_v<T, TutteOptions> || std::is_same_v<T, FloaterOptions> ||
                               std::is_same_v<T, HarmonicOptions>;
 
-//! The method's boundary shape, or nullopt for methods without a fixed boundary.
-std::optional<BoundaryShape> boundary_of(const MethodOptions& method) {
+//! The "boundary" value of the method's options, or nullopt for methods that take none.
+std::optional<std::string> boundary_of(const MethodOptions& method) {
   return std::visit(
-      [](const auto& o) -> std::optional<BoundaryShape> {
-        if constexpr (kHasBoundary<std::decay_t<decltype(o)>>) return o.boundary;
-        else return std::nullopt;
+      [](const auto& o) -> std::optional<std::string> {
+        using T = std::decay_t<decltype(o)>;
+        if constexpr (kHasBoundary<T>) return o.boundary == BoundaryShape::square ? "square" : "circle";
+        if constexpr (std::is_same_v<T, BffOptions>)
+          return o.boundary == BffBoundary::disk ? "disk" : o.boundary == BffBoundary::rectangle ? "rectangle" : "free";
+        return std::nullopt;
+      },
+      method);
+}
+
+Status apply_boundary(const std::string& value, MethodOptions& method) {
+  const json quoted = value;
+  return std::visit(
+      [&](auto& o) -> Status {
+        using T = std::decay_t<decltype(o)>;
+        if constexpr (kHasBoundary<T>) {
+          if (value == "circle") o.boundary = BoundaryShape::circle;
+          else if (value == "square") o.boundary = BoundaryShape::square;
+          else return bad_option("boundary", "\"circle\" or \"square\" for this method", quoted);
+          return {};
+        } else if constexpr (std::is_same_v<T, BffOptions>) {
+          if (value == "free") o.boundary = BffBoundary::free;
+          else if (value == "disk") o.boundary = BffBoundary::disk;
+          else if (value == "rectangle") o.boundary = BffBoundary::rectangle;
+          else return bad_option("boundary", "\"free\", \"disk\" or \"rectangle\" for bff", quoted);
+          return {};
+        } else {
+          return fail(Errc::invalid_argument,
+                      "option 'boundary' applies to the methods tutte, floater, harmonic and bff, not " +
+                          std::string(method_name(method)));
+        }
       },
       method);
 }
 
 Status apply_method_specific(const MethodSpecific& specific, JobOptions& options) {
   if (!specific.boundary) return {};
-  return std::visit(
-      [&](auto& o) -> Status {
-        if constexpr (kHasBoundary<std::decay_t<decltype(o)>>) {
-          o.boundary = *specific.boundary;
-          return {};
-        } else {
-          return fail(Errc::invalid_argument,
-                      "option 'boundary' applies to the methods tutte, floater and harmonic, not " +
-                          std::string(method_name(options.method)));
-        }
-      },
-      options.method);
+  return apply_boundary(*specific.boundary, options.method);
 }
 
 Status parse_uv_set(const json& value, JobOptions& options) {
@@ -252,8 +268,7 @@ json to_json(const JobOptions& options) {
       {"draco_normal_bits", options.output.draco.normal_bits},
       {"draco_uv_bits", options.output.draco.uv_bits},
   };
-  if (const auto boundary = boundary_of(options.method))
-    out["boundary"] = *boundary == BoundaryShape::square ? "square" : "circle";
+  if (const auto boundary = boundary_of(options.method)) out["boundary"] = *boundary;
   return out;
 }
 
