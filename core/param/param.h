@@ -8,6 +8,7 @@
 #include "common/result.h"
 #include "common/run_context.h"
 #include "mesh/chart.h"
+#include "param/abf.h"
 #include "param/arap.h"
 #include "param/floater.h"
 #include "param/harmonic.h"
@@ -19,9 +20,10 @@
 namespace unfold {
 
 using MethodOptions = std::variant<LscmOptions, TutteOptions, FloaterOptions, HarmonicOptions, ScpOptions,
-                                   ArapOptions, SlimOptions>;
+                                   ArapOptions, SlimOptions, AbfOptions>;
 
-//! The method's name as used in requests ("lscm", "tutte", "floater", "harmonic", "scp", "arap", "slim").
+//! The method's name as used in requests ("lscm", "tutte", "floater", "harmonic", "scp", "arap", "slim",
+//! "abf").
 std::string_view method_name(const MethodOptions& options);
 
 //! Default options of the method with that name, or invalid_argument naming the known methods.
