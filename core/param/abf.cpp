@@ -156,7 +156,7 @@ struct Step {
 //! triangle, leaving S d_lambda2 = r with S = sum_t J2_t (Lambda^-1 - Lambda^-1 1 1^T Lambda^-1 / D) J2_t^T.
 Result<Step> newton_step(const Chart& chart, const Interior& in, const std::vector<double>& beta,
                          const State& s, const Constraints& c, param_detail::TriangleBlockMatrix& schur,
-                         RunContext& run) {
+                         SparseSpdSolver& solver, RunContext& run) {
   const std::size_t faces = chart.triangles.size();
   Step d;
   d.alpha.resize(3 * faces);
@@ -184,8 +184,7 @@ Result<Step> newton_step(const Chart& chart, const Interior& in, const std::vect
   }
   Eigen::VectorXd lambda2 = Eigen::VectorXd::Zero(2 * in.count);
   if (in.count > 0) {
-    SparseSpdSolver solver;
-    UNFOLD_RETURN_IF_ERROR(solver.factor(schur.lower()));
+    UNFOLD_RETURN_IF_ERROR(solver.refactor(schur.lower()));
     auto solved = solver.solve(rhs);
     if (!solved) return std::unexpected(solved.error());
     lambda2 = std::move(*solved);
@@ -263,10 +262,11 @@ Result<AbfAngles> solve_angles(const Chart& chart, const AbfOptions& options, Ru
   Constraints c = constraints(chart, in, s.alpha);
   AbfAngles best{s.alpha, 0, c.largest};
   param_detail::TriangleBlockMatrix schur(chart, in.index, in.count);
+  SparseSpdSolver solver;  // the Schur complement's pattern is fixed: analyzed once, re-factored each step
   for (int it = 0; it < options.max_iterations && c.largest > options.tolerance; ++it) {
     UNFOLD_RETURN_IF_ERROR(run.check());
     run.progress("abf", static_cast<double>(it) / options.max_iterations);
-    auto d = newton_step(chart, in, beta, s, c, schur, run);
+    auto d = newton_step(chart, in, beta, s, c, schur, solver, run);
     if (!d) return std::unexpected(d.error());
     const double fraction = step_fraction(s.alpha, d->alpha);
     if (fraction == 0.0) break;  // no step keeps the angles valid: keep the best so far

@@ -10,6 +10,7 @@ namespace unfold {
 struct SparseSpdSolver::Impl {
   Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
   bool factored = false;
+  Eigen::Index analyzed_rows = -1;  //!< size of the last analyzed pattern, -1 when none
 };
 
 SparseSpdSolver::SparseSpdSolver() : impl_(std::make_unique<Impl>()) {
@@ -27,6 +28,7 @@ SparseSpdSolver::~SparseSpdSolver() = default;
 
 Status SparseSpdSolver::factor(const Eigen::SparseMatrix<double>& lower) {
   impl_->factored = false;
+  impl_->analyzed_rows = -1;
   if (lower.rows() != lower.cols()) return fail(Errc::internal, "sparse solver: matrix is not square");
   if (lower.rows() == 0) return fail(Errc::internal, "sparse solver: empty matrix");
   cholmod_common& common = impl_->llt.cholmod();
@@ -38,8 +40,23 @@ Status SparseSpdSolver::factor(const Eigen::SparseMatrix<double>& lower) {
   omp_set_max_active_levels(0);
   try {
     impl_->llt.analyzePattern(lower);
-    if (common.status < CHOLMOD_OK)
-      return fail(Errc::internal, "CHOLMOD analysis failed (status " + std::to_string(common.status) + ")");
+  } catch (const std::exception& e) {
+    return fail(Errc::internal, std::string("sparse factorization failed: ") + e.what());
+  }
+  if (common.status < CHOLMOD_OK)
+    return fail(Errc::internal, "CHOLMOD analysis failed (status " + std::to_string(common.status) + ")");
+  impl_->analyzed_rows = lower.rows();
+  return refactor(lower);
+}
+
+Status SparseSpdSolver::refactor(const Eigen::SparseMatrix<double>& lower) {
+  if (impl_->analyzed_rows < 0 || lower.rows() != impl_->analyzed_rows || lower.cols() != lower.rows())
+    return factor(lower);
+  impl_->factored = false;
+  cholmod_common& common = impl_->llt.cholmod();
+  omp_set_num_threads(1);  // as in factor()
+  omp_set_max_active_levels(0);
+  try {
     impl_->llt.factorize(lower);
   } catch (const std::exception& e) {
     return fail(Errc::internal, std::string("sparse factorization failed: ") + e.what());

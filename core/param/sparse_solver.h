@@ -23,6 +23,11 @@ class SparseSpdSolver {
   //! degenerate chart), internal on CHOLMOD errors such as running out of memory.
   Status factor(const Eigen::SparseMatrix<double>& lower);
 
+  //! The numeric factorization alone, reusing the last analysis: for a matrix with the same sparsity pattern
+  //! as the last factor() (the caller guarantees it: iterative methods re-assembling a fixed pattern), which
+  //! saves the ordering. Without a previous analysis of that size it is factor(). Errors as factor().
+  Status refactor(const Eigen::SparseMatrix<double>& lower);
+
   //! Solves with the last successful factorization; internal when there is none or CHOLMOD fails.
   Result<Eigen::VectorXd> solve(const Eigen::VectorXd& b);
 
