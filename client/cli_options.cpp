@@ -85,8 +85,8 @@ Options:
   -h, --help           this text
 
 Job options (the same names and ranges as the HTTP API, see proto/schemas/options.schema.json):
-  --method NAME        flattening method: lscm (default), scp, arap, slim (free boundary), tutte, floater,
-                       harmonic (boundary fixed to a convex shape; tutte and floater never flip)
+  --method NAME        flattening method: lscm (default), scp, arap, slim, abf (free boundary), tutte,
+                       floater, harmonic (boundary fixed to a convex shape; tutte and floater never flip)
   --boundary SHAPE     circle (default) or square: the fixed boundary of tutte, floater and harmonic
   --resolution N       atlas resolution in texels, 16..8192 (default 1024)
   --padding N          empty texels between charts and from the border, 0..64 (default 2)

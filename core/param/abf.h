@@ -4,16 +4,20 @@
 //! interior vertex so that they sum to 2 pi, then clamped to [1, 179] degrees), subject to: every triangle's
 //! angles sum to pi, every interior vertex's angles sum to 2 pi, and the wheel (law of sines) condition
 //! holds at every interior vertex. Newton steps on the Lagrangian with ABF++'s reduction: the diagonal block
-//! eliminated in closed form, then the triangle constraints, leaving a sparse SPD Schur complement over the
-//! interior vertices solved by CHOLMOD. The UVs are then laid out from the angles (angle_layout.h): one
-//! sparse solve, two pinned boundary vertices.
+//! (the energy's Hessian, as in the paper: the wheel terms' curvature is left out, which keeps the reduced
+//! system positive definite) eliminated in closed form, then the triangle constraints, leaving a sparse SPD
+//! Schur complement over the interior vertices, factored by CHOLMOD (analyzed once). A step is halved while
+//! it would take an angle out of (0, pi). The UVs are then laid out from the angles (angle_layout.h): one
+//! sparse solve with LSCM's structure, two pinned boundary vertices.
 //!
-//! Guarantees: once the constraints hold (to the tolerance) the angles are those of a planar triangulation
-//! and the layout reproduces them, so planar and developable charts come out exactly (up to a similarity)
-//! and the angle distortion is at most about LSCM's. Does not guarantee: positive UV areas in general (the
-//! angles stay in (0, pi), but a layout from angles that do not yet satisfy the constraints may flip), nor
-//! a boundary free of global overlaps. When Newton does not reach the tolerance within max_iterations the
-//! layout uses the best angles found and ChartUv::residual says how far they are from consistent.
+//! Guarantees: once the constraints hold (to the tolerance) the angles, all in (0, pi), are those of a planar
+//! triangulation and the layout reproduces them: no triangle flips, and planar and developable charts come
+//! out exactly (up to a similarity). Does not guarantee: a boundary free of global overlaps; the lowest qc
+//! (it minimizes relative angle errors, every corner alike, so on smooth charts its area-weighted qc mean is
+//! within a fraction of a percent of LSCM's, either side; on rough charts it is far lower); convergence on
+//! badly shaped input within max_iterations (linear near the solution, faster on smooth charts). When Newton
+//! stops short of the tolerance the layout uses the best angles found (the smallest largest violation),
+//! ChartUv::residual says how far they are from consistent, and that layout may flip.
 
 #include <vector>
 
