@@ -20,8 +20,9 @@ constexpr double kPi = std::numbers::pi;
 //! The optimal angles are clamped to [kMinAngle, pi - kMinAngle]: needles would give huge weights and
 //! cotangents (one degree, as the ABF papers bound them).
 constexpr double kMinAngle = kPi / 180.0;
-//! A Newton step is halved until every angle stays in (0, pi), at most this many times.
-constexpr int kMaxHalvings = 40;
+//! A Newton step is halved until every angle stays in (0, pi), at most this many times; past that the
+//! iteration has stalled against the boundary of (0, pi) (badly shaped input) and stops.
+constexpr int kMaxHalvings = 10;
 //! Triangles between two polls of the run context inside one assembly.
 constexpr std::size_t kPollEvery = 65536;
 
@@ -267,9 +268,10 @@ Result<AbfAngles> solve_angles(const Chart& chart, const AbfOptions& options, Ru
     UNFOLD_RETURN_IF_ERROR(run.check());
     run.progress("abf", static_cast<double>(it) / options.max_iterations);
     auto d = newton_step(chart, in, beta, s, c, schur, solver, run);
-    if (!d) return std::unexpected(d.error());
+    if (!d && (it == 0 || d.error().code != Errc::unprocessable)) return std::unexpected(d.error());
+    if (!d) break;  // the reduced system became singular on the way (needle angles): keep the best so far
     const double fraction = step_fraction(s.alpha, d->alpha);
-    if (fraction == 0.0) break;  // no step keeps the angles valid: keep the best so far
+    if (fraction == 0.0) break;  // stalled: keep the best so far
     apply(s.alpha, d->alpha, fraction);
     apply(s.lambda_tri, d->lambda_tri, fraction);
     apply(s.lambda_plan, d->lambda_plan, fraction);

@@ -295,6 +295,25 @@ TEST(Abf, ExhaustedBudgetStillLaysOutAndReportsTheResidual) {
     for (const Eigen::Vector2d& p : r->uv) EXPECT_TRUE(p.allFinite());
 }
 
+// A bed of needles (height noise 25 cells tall): the optimal angles are far from any planar triangulation and
+// the damped Newton steps stall against the boundary of (0, pi). It stops early, lays out the best angles
+// and says how far they are from consistent, instead of failing or running out the budget.
+TEST(Abf, StallsOnNeedlesWithoutFailing) {
+  const Chart chart = to_chart(test_meshes::jittered_grid(50, 0.2, 0.5));
+  RunContext run;
+  auto uv = abf(chart, {.max_iterations = 50}, run);
+  ASSERT_TRUE(uv) << uv.error().message;
+  EXPECT_GT(uv->residual, 1e-3);
+  EXPECT_GT(uv->iterations, 0);
+  EXPECT_LT(uv->iterations, 50);
+  for (const Eigen::Vector2d& p : uv->uv) EXPECT_TRUE(p.allFinite());
+  auto angles = abf_angles(chart, {.max_iterations = 50}, run);
+  ASSERT_TRUE(angles);
+  EXPECT_EQ(angles->residual, uv->residual);
+  const Violations v = violations(chart, angles->angles);
+  EXPECT_NEAR(std::max({v.triangle, v.vertex, v.wheel}), angles->residual, 1e-9 * angles->residual);
+}
+
 TEST(Abf, BadInputGivesErrors) {
   RunContext run;
   auto r = abf(Chart{}, {}, run);
