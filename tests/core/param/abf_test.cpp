@@ -383,17 +383,17 @@ TEST(Abf, RegisteredByName) {
   for (std::size_t v = 0; v < via->uv.size(); ++v) EXPECT_EQ(via->uv[v], direct->uv[v]);
 }
 
-// Not run by default: a ~1M-triangle smooth disc against LSCM (run with --gtest_also_run_disabled_tests).
-TEST(Abf, DISABLED_MillionTriangleDisc) {
-  const Chart chart = to_chart(bump_terrain(708, 0.35));
+//! Times LSCM and ABF on the same chart and prints both with the pipeline's own figures.
+ChartUv time_against_lscm(const Chart& chart) {
   RunContext run;
   const auto t0 = std::chrono::steady_clock::now();
   auto conformal = lscm(chart, {}, run);
-  ASSERT_TRUE(conformal) << conformal.error().message;
+  EXPECT_TRUE(conformal) << conformal.error().message;
   const auto t1 = std::chrono::steady_clock::now();
   auto angles = abf(chart, {}, run);
-  ASSERT_TRUE(angles) << angles.error().message;
+  EXPECT_TRUE(angles) << angles.error().message;
   const auto t2 = std::chrono::steady_clock::now();
+  if (!conformal || !angles) return {};
   const ChartGate g_lscm = check_chart(chart.positions, chart.triangles, conformal->uv);
   const ChartGate g_abf = check_chart(chart.positions, chart.triangles, angles->uv);
   std::printf(
@@ -402,8 +402,21 @@ TEST(Abf, DISABLED_MillionTriangleDisc) {
       chart.triangles.size(), std::chrono::duration<double>(t1 - t0).count(), g_lscm.qc_mean,
       static_cast<unsigned long long>(g_lscm.flipped), std::chrono::duration<double>(t2 - t1).count(),
       g_abf.qc_mean, static_cast<unsigned long long>(g_abf.flipped), angles->iterations, angles->residual);
-  EXPECT_EQ(count_flipped(chart, angles->uv), 0);
-  EXPECT_LE(angles->residual, AbfOptions{}.tolerance);
+  return *angles;
+}
+
+// Not run by default (run with --gtest_also_run_disabled_tests): ~1M-triangle discs against LSCM, a smooth
+// one (converges) and a bed of needles (height noise 35 cells tall: stalls, returns its best angles).
+TEST(Abf, DISABLED_MillionTriangleSmoothDisc) {
+  const Chart chart = to_chart(bump_terrain(708, 0.35));
+  const ChartUv uv = time_against_lscm(chart);
+  EXPECT_EQ(count_flipped(chart, uv.uv), 0);
+  EXPECT_LE(uv.residual, AbfOptions{}.tolerance);
+}
+
+TEST(Abf, DISABLED_MillionTriangleNeedles) {
+  const ChartUv uv = time_against_lscm(to_chart(test_meshes::jittered_grid(708, 0.2, 0.05)));
+  for (const Eigen::Vector2d& p : uv.uv) EXPECT_TRUE(p.allFinite());
 }
 
 }  // namespace
