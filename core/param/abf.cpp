@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -256,6 +257,9 @@ Result<AbfAngles> solve_angles(const Chart& chart, const AbfOptions& options, Ru
   UNFOLD_RETURN_IF_ERROR(run.check());
 
   const Interior in = interior_vertices(chart, boundary);
+  // The Schur complement's indices are Eigen's default int: 3 per interior vertex, 4 per shared edge.
+  if (3 * static_cast<double>(in.count) + 12 * static_cast<double>(chart.triangles.size()) >= INT_MAX)
+    return fail(Errc::too_large, "abf: the chart is too large for one sparse system");
   const std::vector<double> beta = optimal_angles(chart, in);
   State s{beta, std::vector<double>(chart.triangles.size(), 0.0),
           std::vector<double>(static_cast<std::size_t>(in.count), 0.0),
