@@ -176,6 +176,9 @@ TEST(Abf, PlanarPatchMapsToItself) {
   RunContext run;
   auto uv = abf(chart, {.preserve_area = false}, run);
   ASSERT_TRUE(uv) << uv.error().message;
+  std::printf("planar patch: L2 - 1 = %.2g, edge length error %.2g (scale %.12f), %d steps\n",
+              l2_stretch(chart, uv->uv) - 1.0, edge_length_error(chart, uv->uv, fitted_scale(chart, uv->uv)),
+              fitted_scale(chart, uv->uv), uv->iterations);
   EXPECT_EQ(count_flipped(chart, uv->uv), 0);
   EXPECT_NEAR(l2_stretch(chart, uv->uv), 1.0, 1e-6);
   EXPECT_LT(edge_length_error(chart, uv->uv, fitted_scale(chart, uv->uv)), 1e-9);
@@ -189,6 +192,8 @@ TEST(Abf, CylinderPatchUnrollsIsometrically) {
   ASSERT_TRUE(uv) << uv.error().message;
   EXPECT_EQ(count_flipped(chart, uv->uv), 0);
   const double scale = fitted_scale(chart, uv->uv);
+  std::printf("cylinder patch: scale - 1 = %.2g, edge length error %.2g, L2 - 1 = %.2g\n", scale - 1.0,
+              edge_length_error(chart, uv->uv, scale), l2_stretch(chart, uv->uv) - 1.0);
   EXPECT_NEAR(scale, 1.0, 1e-9);  // preserve_area on an isometry
   EXPECT_LT(edge_length_error(chart, uv->uv, scale), 1e-9);
   EXPECT_NEAR(l2_stretch(chart, uv->uv), 1.0, 1e-9);
