@@ -88,8 +88,8 @@ Options:
   -h, --help           this text
 
 Job options (the same names and ranges as the HTTP API, see proto/schemas/options.schema.json):
-  --method NAME        flattening method: lscm (default), scp, arap, slim, bff (free boundary), tutte,
-                       floater, harmonic (boundary fixed to a convex shape; tutte and floater never flip)
+  --method NAME        flattening method: lscm (default), scp, arap, slim, bff, abf (free boundary),
+                       tutte, floater, harmonic (boundary fixed to a convex shape; tutte and floater never flip)
   --boundary SHAPE     circle (default) or square: the fixed boundary of tutte, floater and harmonic;
                        free (default), disk or rectangle for bff
   --segmentation MODE  auto (default: grown charts) or none (one chart per connected component, cut

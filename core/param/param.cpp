@@ -17,6 +17,7 @@ std::string_view method_name(const MethodOptions& options) {
         if constexpr (std::is_same_v<T, ArapOptions>) return "arap";
         if constexpr (std::is_same_v<T, SlimOptions>) return "slim";
         if constexpr (std::is_same_v<T, BffOptions>) return "bff";
+        if constexpr (std::is_same_v<T, AbfOptions>) return "abf";
       },
       options);
 }
@@ -30,8 +31,9 @@ Result<MethodOptions> method_from_name(std::string_view name) {
   if (name == "arap") return MethodOptions{ArapOptions{}};
   if (name == "slim") return MethodOptions{SlimOptions{}};
   if (name == "bff") return MethodOptions{BffOptions{}};
+  if (name == "abf") return MethodOptions{AbfOptions{}};
   return fail(Errc::invalid_argument, "unknown parameterization method '" + std::string(name) +
-                                          "' (known: lscm, tutte, floater, harmonic, scp, arap, slim, bff)");
+                                          "' (known: lscm, tutte, floater, harmonic, scp, arap, slim, bff, abf)");
 }
 
 bool fixes_boundary(const MethodOptions& options) {
@@ -53,6 +55,7 @@ Result<ChartUv> parameterize(const Chart& chart, const MethodOptions& options, R
         if constexpr (std::is_same_v<T, ArapOptions>) return arap(chart, o, run);
         if constexpr (std::is_same_v<T, SlimOptions>) return slim(chart, o, run);
         if constexpr (std::is_same_v<T, BffOptions>) return bff(chart, o, run);
+        if constexpr (std::is_same_v<T, AbfOptions>) return abf(chart, o, run);
       },
       options);
 }
