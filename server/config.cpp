@@ -6,6 +6,8 @@
 #include <fstream>
 #include <thread>
 
+#include "redis_client.h"
+
 namespace unfold::server {
 namespace {
 
@@ -71,7 +73,11 @@ Status apply_flag(ServerConfig& config, std::string_view flag, std::string_view 
   if (flag == "--tls-cert") return set_path(config.tls_cert, flag, value);
   if (flag == "--tls-key") return set_path(config.tls_key, flag, value);
   if (flag == "--cors-origin") return set_text(config.cors_origin, flag, value);
-  if (flag == "--redis") return set_text(config.redis_url, flag, value);
+  if (flag == "--redis") {
+    UNFOLD_RETURN_IF_ERROR(set_text(config.redis_url, flag, value));
+    if (auto url = parse_redis_url(value); !url) return std::unexpected(url.error());
+    return {};
+  }
   return fail(Errc::invalid_argument, "unknown flag " + std::string(flag) + " (see --help)");
 }
 
@@ -209,7 +215,12 @@ std::string usage() {
          "  --tls-key F           PEM private key of --tls-cert\n"
          "  --cors-origin O       answer CORS (Access-Control-Allow-Origin: O, preflight OPTIONS 204);\n"
          "                        off unless given\n"
-         "  --redis URL           a shared Redis job store: NOT SUPPORTED YET; the server refuses to start\n"
+         "  --redis URL           redis://HOST[:PORT][/DB] (port 6379, db 0 by default): share one job queue\n"
+         "                        and job index with every replica given the same URL and the same\n"
+         "                        --data-dir (a shared volume). Any replica accepts, runs, answers and\n"
+         "                        cancels any job; the jobs of a replica that dies are run by another.\n"
+         "                        Without it (the default) the queue is this process' own. An unreachable\n"
+         "                        Redis fails the start (exit 1).\n"
          "  --quiet               no per-request log lines on stderr (they are JSON objects, one a line:\n"
          "                        time, level, request_id, method, path, status, duration_ms)\n"
          "  --help, -h            print this text and exit\n"

@@ -19,6 +19,7 @@
 #include "content_hash.h"
 #include "error_mapping.h"
 #include "proto/documents.h"
+#include "shared_queue.h"
 #include "triangle_count.h"
 
 namespace unfold::server {
@@ -121,6 +122,11 @@ std::optional<ApiError> check_id(const std::string& id) {
   return api_error(ApiErrc::not_found, "no job with that id (ids are 32 lowercase hex digits)");
 }
 
+//! Any job's status: the shared queue's view with --redis (any replica's job), else the local queue's.
+std::optional<JobStatus> job_status(const RouteContext& context, const std::string& id) {
+  return context.shared ? context.shared->status(id) : context.queue.status(id);
+}
+
 std::optional<JobStatus> find_job(const RouteContext& context, const httplib::Request& req,
                                   httplib::Response& res) {
   const std::string id = req.matches[1];
@@ -128,7 +134,7 @@ std::optional<JobStatus> find_job(const RouteContext& context, const httplib::Re
     send_error(res, *bad);
     return std::nullopt;
   }
-  auto status = context.queue.status(id);
+  auto status = job_status(context, id);
   if (!status) send_error(res, api_error(ApiErrc::not_found, "no job with id " + id));
   return status;
 }
@@ -260,13 +266,14 @@ void send_existing(httplib::Response& res, const JobStatus& status) {
 //! job in any state; the content hash's job unless it failed or was cancelled (that one is recomputed).
 std::optional<JobStatus> existing_job(const RouteContext& context, const std::string& key,
                                       const std::string& hash) {
+  const SharedQueue* shared = context.shared;
   if (!key.empty())
-    if (auto id = context.state->idempotency.find_key(key))
-      if (auto status = context.queue.status(*id)) return status;
+    if (auto id = shared ? shared->find_key(key) : context.state->idempotency.find_key(key))
+      if (auto status = job_status(context, *id)) return status;
   if (hash.empty()) return std::nullopt;
-  auto id = context.state->idempotency.find_hash(hash);
+  auto id = shared ? shared->find_hash(hash) : context.state->idempotency.find_hash(hash);
   if (!id) return std::nullopt;
-  auto status = context.queue.status(*id);
+  auto status = job_status(context, *id);
   if (!status || status->state == JobState::failed || status->state == JobState::cancelled)
     return std::nullopt;
   return status;
@@ -278,6 +285,28 @@ std::optional<ApiError> check_triangles(const RouteContext& context, std::string
   return api_error(ApiErrc::too_many_triangles, "the model declares " + std::to_string(*triangles) +
                                                     " triangles; this server accepts at most " +
                                                     std::to_string(context.max_triangles));
+}
+
+//! --redis: the stored job goes onto the shared queue (or, when another replica was first with the same
+//! request, is dropped in favour of that one).
+void admit_shared(const RouteContext& context, httplib::Response& res, const JobStatus& initial,
+                  const std::string& hash, const std::string& key) {
+  auto admission = context.shared->submit(initial.id, hash, key);
+  if (!admission || admission->kind != SharedQueue::Admission::Kind::queued) context.store.remove(initial.id);
+  if (!admission) {
+    res.set_header("Retry-After", kRetryAfterSeconds);
+    return reject(context, res, api_error(ApiErrc::unavailable, admission.error().message));
+  }
+  if (admission->kind == SharedQueue::Admission::Kind::full) {
+    res.set_header("Retry-After", kRetryAfterSeconds);
+    return reject(context, res, api_error(ApiErrc::queue_full, "the job queue is full; retry later"));
+  }
+  if (admission->kind == SharedQueue::Admission::Kind::replayed) {
+    if (auto existing = job_status(context, admission->existing_id)) return send_existing(res, *existing);
+    return send_error(res, api_error(ApiErrc::not_found, "the job of an identical request vanished; retry"));
+  }
+  res.set_header("Location", "/v1/jobs/" + initial.id);
+  send_json(res, kStatusAccepted, status_document(initial));
 }
 
 void post_job(const RouteContext& context, const httplib::Request& req, httplib::Response& res,
@@ -322,6 +351,7 @@ void post_job(const RouteContext& context, const httplib::Request& req, httplib:
                                            status_document(initial), request);
       !stored)
     return send_error(res, api_error(stored.error()));
+  if (context.shared) return admit_shared(context, res, initial, hash, key);
   auto submitted =
       context.queue.submit(initial.id, make_job_work(context, initial.id, *options), initial.created_at);
   if (!submitted) {
@@ -368,7 +398,7 @@ void list_jobs(const RouteContext& context, const httplib::Request& req, httplib
                                              "/" + name}));
     }
   }
-  std::vector<JobStatus> jobs = context.queue.list();
+  std::vector<JobStatus> jobs = context.shared ? context.shared->list() : context.queue.list();
   if (!state.empty())
     std::erase_if(jobs, [&](const JobStatus& job) { return job_state_name(job.state) != state; });
   nlohmann::json page = nlohmann::json::array();
@@ -427,7 +457,14 @@ void get_metrics(const RouteContext& context, const httplib::Request& req, httpl
 void delete_job(const RouteContext& context, const httplib::Request& req, httplib::Response& res) {
   const std::string id = req.matches[1];
   if (auto bad = check_id(id)) return send_error(res, *bad);
-  auto status = context.queue.cancel(id);
+  std::optional<JobStatus> status;
+  if (context.shared) {
+    auto cancelled = context.shared->cancel(id);
+    if (!cancelled) return send_error(res, api_error(ApiErrc::unavailable, cancelled.error().message));
+    status = *cancelled;
+  } else {
+    status = context.queue.cancel(id);
+  }
   if (!status) return send_error(res, api_error(ApiErrc::not_found, "no job with id " + id));
   send_json(res, kStatusOk, status_document(*status));
 }

@@ -24,6 +24,8 @@ class Server;
 
 namespace unfold::server {
 
+class SharedQueue;
+
 //! Runs one job; the real one is unfold::run_job, tests pass fakes.
 using JobRunner = std::function<Result<JobResult>(const JobRequest& request, RunContext& run)>;
 
@@ -39,6 +41,9 @@ struct RouteContext {
   std::string cors_origin;                  //!< non-empty: CORS headers for this origin, OPTIONS 204
   bool log_requests = false;                //!< one JSON line per request on stderr
   std::shared_ptr<ServiceState> state = std::make_shared<ServiceState>();  //!< readiness, counters, index
+  //! --redis: the queue and index shared with other replicas (jobs are looked up, admitted, listed and
+  //! cancelled through it); null = the embedded queue alone
+  SharedQueue* shared = nullptr;
 };
 
 //! The status document of proto/schemas/job_status.schema.json (also what status.json holds).

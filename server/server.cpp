@@ -28,28 +28,39 @@ Status load_api_keys(ServerConfig& config) {
 
 Result<std::unique_ptr<Server>> Server::create(const ServerConfig& config, JobRunner runner) {
   if (!runner) return fail(Errc::invalid_argument, "the server needs a job runner");
-  if (!config.redis_url.empty())
-    return fail(Errc::unsupported,
-                "--redis: a shared Redis job store is not supported yet; run without --redis (the embedded "
-                "queue and --data-dir store)");
   ServerConfig resolved = config;
   UNFOLD_RETURN_IF_ERROR(load_api_keys(resolved));
   auto store = JobStore::open(resolved.data_dir);
   if (!store) return std::unexpected(store.error());
-  std::unique_ptr<Server> server(new Server(resolved, std::move(*store), std::move(runner)));
+  std::unique_ptr<SharedQueue> shared;
+  if (!resolved.redis_url.empty()) {
+    SharedQueue::Options options;
+    options.workers = effective_workers(resolved);
+    options.capacity = resolved.queue_size;
+    auto connected = SharedQueue::connect(resolved.redis_url, options);
+    if (!connected) return std::unexpected(connected.error());
+    shared = std::move(*connected);
+  }
+  std::unique_ptr<Server> server(new Server(resolved, std::move(*store), std::move(runner), std::move(shared)));
   UNFOLD_RETURN_IF_ERROR(server->make_listener());
-  server->reload();
+  if (server->shared_)
+    UNFOLD_RETURN_IF_ERROR(server->start_shared());
+  else
+    server->reload();
   return server;
 }
 
-Server::Server(const ServerConfig& config, JobStore store, JobRunner runner)
+Server::Server(const ServerConfig& config, JobStore store, JobRunner runner, std::unique_ptr<SharedQueue> shared)
     : config_(config), store_(std::move(store)) {
   const JobStore* persisted = &store_;
+  SharedQueue* shared_queue = shared.get();
   JobQueue::Options options{effective_workers(config_), config_.queue_size,
                             std::chrono::seconds(config_.job_timeout_s)};
-  queue_ = std::make_unique<JobQueue>(options, [persisted](const JobStatus& status) {
+  queue_ = std::make_unique<JobQueue>(options, [persisted, shared_queue](const JobStatus& status) {
     (void)persisted->write_status(status.id, status_document(status));
+    if (shared_queue) shared_queue->on_status(status);  // after status.json: the id leaves Redis last
   });
+  shared_ = std::move(shared);
   routes_ = std::make_unique<RouteContext>(
       RouteContext{*queue_, store_, std::move(runner), config_.max_body_bytes});
   routes_->max_triangles = config_.max_triangles;
@@ -57,6 +68,7 @@ Server::Server(const ServerConfig& config, JobStore store, JobRunner runner)
   routes_->api_keys = config_.api_keys;
   routes_->cors_origin = config_.cors_origin;
   routes_->log_requests = config_.log_requests;
+  routes_->shared = shared_.get();
 }
 
 Status Server::make_listener() {
@@ -124,10 +136,23 @@ void Server::reload() {
   if (config_.result_ttl_s > 0) sweeper_ = std::thread([this] { sweeper_loop(); });
 }
 
+//! With --redis the data directory is everyone's: no folder is reloaded or deleted here (another replica may
+//! be writing it), the shared queue hands out the jobs.
+Status Server::start_shared() {
+  const RouteContext* routes = routes_.get();
+  UNFOLD_RETURN_IF_ERROR(shared_->start(*queue_, store_, [routes](const std::string& id, const JobOptions& options) {
+    return make_job_work(*routes, id, options);
+  }));
+  routes_->state->ready = true;
+  if (config_.result_ttl_s > 0) sweeper_ = std::thread([this] { sweeper_loop(); });
+  return {};
+}
+
 void Server::sweep_expired() {
   const auto now = std::chrono::system_clock::now();
-  for (const JobStatus& status : queue_->list()) {
-    if (!expired(status, config_.result_ttl_s, now) || !queue_->forget(status.id)) continue;
+  for (const JobStatus& status : shared_ ? shared_->list() : queue_->list()) {
+    if (!expired(status, config_.result_ttl_s, now)) continue;
+    if (!queue_->forget(status.id) && !shared_) continue;  // shared: every replica sweeps every folder
     routes_->state->idempotency.erase(status.id);
     store_.remove(status.id);
   }
@@ -177,7 +202,9 @@ void Server::shutdown() {
   }
   sweeper_wake_.notify_all();
   if (sweeper_.joinable()) sweeper_.join();
+  if (shared_) shared_->stop();  // take no more jobs from Redis
   queue_->drain(std::chrono::seconds(config_.shutdown_grace_s));
+  if (shared_) shared_->release();  // what is left goes back to the shared queue
 }
 
 }  // namespace unfold::server

@@ -2,7 +2,8 @@
 //! One running service: the job store, the queue with its worker pool, the HTTP (or HTTPS) listener and the
 //! TTL sweeper, wired together and torn down in the right order. main.cpp and the in-process tests both use
 //! it. Creating one reloads the data directory: finished jobs are served again, queued and interrupted
-//! (running) ones are queued again.
+//! (running) ones are queued again. With --redis the queue is shared (shared_queue.h): nothing is reloaded,
+//! jobs come from Redis, and job folders of other replicas are served from the data directory.
 
 #include <condition_variable>
 #include <memory>
@@ -13,6 +14,7 @@
 #include "job_queue.h"
 #include "job_store.h"
 #include "routes.h"
+#include "shared_queue.h"
 
 namespace httplib {
 class Server;
@@ -23,7 +25,8 @@ namespace unfold::server {
 class Server {
  public:
   //! Opens the data directory, reloads its jobs and starts the worker pool; nothing listens until bind()
-  //! and run(). Errors: --redis (not supported yet), an unreadable --api-keys-file, unusable TLS files.
+  //! and run(). Errors: a bad --redis URL or an unreachable Redis, an unreadable --api-keys-file, unusable
+  //! TLS files.
   static Result<std::unique_ptr<Server>> create(const ServerConfig& config, JobRunner runner);
   ~Server();  //!< stop(), then shutdown()
   Server(const Server&) = delete;
@@ -46,9 +49,10 @@ class Server {
   bool tls() const { return tls_; }
 
  private:
-  Server(const ServerConfig& config, JobStore store, JobRunner runner);
+  Server(const ServerConfig& config, JobStore store, JobRunner runner, std::unique_ptr<SharedQueue> shared);
   Status make_listener();
   void reload();
+  Status start_shared();
   void sweep_expired();
   void sweeper_loop();
 
@@ -56,6 +60,7 @@ class Server {
   JobStore store_;
   bool tls_ = false;
   std::unique_ptr<JobQueue> queue_;
+  std::unique_ptr<SharedQueue> shared_;  //!< --redis only; its threads use queue_, so it goes first
   std::unique_ptr<RouteContext> routes_;
   std::unique_ptr<httplib::Server> http_;
   std::mutex sweeper_mutex_;

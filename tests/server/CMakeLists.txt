@@ -17,3 +17,9 @@ unfold_add_test(unfold_server_test
 target_link_libraries(unfold_server_test PRIVATE unfold::server unfold_json_schema PkgConfig::HTTPLIB)
 target_compile_definitions(unfold_server_test PRIVATE UNFOLD_SERVER_BINARY="$<TARGET_FILE:unfold-server>")
 add_dependencies(unfold_server_test unfold-server)
+
+# --redis: a redis-server of its own (skipped when redis-server is not installed) and two real replicas.
+unfold_add_test(unfold_redis_test redis_test.cpp)
+target_link_libraries(unfold_redis_test PRIVATE unfold::server PkgConfig::HTTPLIB)
+target_compile_definitions(unfold_redis_test PRIVATE UNFOLD_SERVER_BINARY="$<TARGET_FILE:unfold-server>")
+add_dependencies(unfold_redis_test unfold-server)

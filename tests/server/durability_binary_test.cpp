@@ -1,6 +1,6 @@
 // The real unfold-server binary under the conditions a build farm brings: kill -9 mid-job and a restart on
 // the same data directory, cancellation of a running job (its latency is printed, not asserted), the
-// environment as configuration, --redis refused, and HTTPS with a self-signed certificate.
+// environment as configuration, an unreachable --redis, and HTTPS with a self-signed certificate.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -164,10 +164,10 @@ TEST_F(DurabilityTest, DracoOverTheTriangleLimitFailsTheJobWithTooLarge) {
   EXPECT_EQ(status["error"].value("code", ""), "too_large") << status.dump();
 }
 
-TEST(DurabilityBinary, RedisIsRefusedAtStartupWithAClearError) {
+TEST(DurabilityBinary, AnUnreachableRedisFailsTheStart) {
   TempDir dir;
   ServerProcess process(UNFOLD_SERVER_BINARY, {"--port", "0", "--data-dir", dir.path().string(), "--redis",
-                                               "redis://127.0.0.1:6379"});
+                                               "redis://127.0.0.1:1"});  // nothing listens on port 1
   EXPECT_EQ(process.read_all().find("listening"), std::string::npos);
   EXPECT_NE(process.wait(), 0);
 }
