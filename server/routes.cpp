@@ -415,6 +415,8 @@ void get_readyz(const RouteContext& context, httplib::Response& res) {
     reason = "the server is starting or shutting down";
   else if (context.queue.queued_count() >= context.queue.capacity())
     reason = "the job queue is full";
+  else if (context.shared && !context.shared->healthy())
+    reason = "the shared Redis queue is unreachable";
   if (reason.empty()) return send_json(res, kStatusOk, {{"status", "ready"}});
   res.set_header("Retry-After", kRetryAfterSeconds);
   send_error(res, api_error(ApiErrc::unavailable, reason));

@@ -57,8 +57,8 @@ Server::Server(const ServerConfig& config, JobStore store, JobRunner runner, std
   JobQueue::Options options{effective_workers(config_), config_.queue_size,
                             std::chrono::seconds(config_.job_timeout_s)};
   queue_ = std::make_unique<JobQueue>(options, [persisted, shared_queue](const JobStatus& status) {
+    if (shared_queue) return shared_queue->on_status(status);  // writes status.json, then updates Redis
     (void)persisted->write_status(status.id, status_document(status));
-    if (shared_queue) shared_queue->on_status(status);  // after status.json: the id leaves Redis last
   });
   shared_ = std::move(shared);
   routes_ = std::make_unique<RouteContext>(

@@ -132,11 +132,26 @@ void SharedQueue::poll_cancels() {
   }
 }
 
+void SharedQueue::publish_progress() {
+  std::lock_guard lock(mutex_);
+  for (const std::string& id : held_) {
+    const auto local = queue_->status(id);
+    if (!local || local->state != JobState::running) continue;
+    auto& last = published_[id];
+    if (last.first == local->stage && last.second == local->progress) continue;
+    last = {local->stage, local->progress};
+    (void)store_->write_status(id, status_document(*local));
+  }
+}
+
 void SharedQueue::maintenance_loop() {
   Complaints complaints;
   for (unsigned tick = 0;; ++tick) {
-    complaints.report(heartbeat());
+    const Status beat = heartbeat();
+    healthy_ = beat.has_value();
+    complaints.report(beat);
     poll_cancels();
+    publish_progress();
     if (tick % 4 == 0) reap();
     std::unique_lock lock(mutex_);
     if (wake_.wait_for(lock, options_.tick, [this] { return maintenance_stop_.load(); })) return;
@@ -215,9 +230,11 @@ void SharedQueue::dispatch(const std::string& id) {
 
 void SharedQueue::on_status(const JobStatus& status) {
   const bool interrupted = status.state == JobState::queued;  // the queue reports queued only after drain()
-  if (!interrupted && !is_finished(status.state)) return;
   {
     std::lock_guard lock(mutex_);
+    if (store_) (void)store_->write_status(status.id, status_document(status));
+    if (!interrupted && !is_finished(status.state)) return;
+    published_.erase(status.id);
     if (!held_.erase(status.id)) return;
   }
   (void)commands_->command({"EVAL", kFinishScript, "2", processing_key(replica_), key("queue"), status.id,

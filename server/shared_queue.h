@@ -23,10 +23,12 @@
 #include <condition_variable>
 #include <cstddef>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
+#include <utility>
 #include <string>
 #include <thread>
 #include <vector>
@@ -71,10 +73,14 @@ class SharedQueue {
   //! must outlive this object's threads (until release()).
   Status start(JobQueue& queue, const JobStore& store, WorkFactory make_work);
 
-  //! To be called from the JobQueue observer on every state change of a job: a finished one leaves this
-  //! replica's processing list; one interrupted by a graceful stop (reported queued again) goes back onto
-  //! the shared queue.
+  //! The JobQueue observer with --redis, on every state change of a job: writes status.json (serialised
+  //! with the progress updates, so a late one never overwrites the final state); then a finished job leaves
+  //! this replica's processing list, and one interrupted by a graceful stop (reported queued again) goes
+  //! back onto the shared queue.
   void on_status(const JobStatus& status);
+
+  //! False once the heartbeat could not reach Redis (until it can again): GET /readyz answers 503.
+  bool healthy() const { return healthy_.load(); }
 
   //! The status of any job: this replica's own record when it runs or ran it, else status.json.
   std::optional<JobStatus> status(const std::string& id) const;
@@ -109,6 +115,8 @@ class SharedQueue {
   Status heartbeat();
   void reap();
   void poll_cancels();
+  //! status.json of the jobs running here, when their stage or progress moved: other replicas read it.
+  void publish_progress();
   void maintenance_loop();
   void dispatch_loop();
   void dispatch(const std::string& id);
@@ -127,11 +135,13 @@ class SharedQueue {
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::set<std::string> held_;  //!< ids taken from the shared queue and not finished here yet
+  std::map<std::string, std::pair<std::string, double>> published_;  //!< stage and progress last written
   bool stopping_ = false;       //!< no more dispatching
   bool released_ = false;
   std::thread dispatcher_;
   std::thread maintenance_;
   std::atomic<bool> maintenance_stop_{false};
+  std::atomic<bool> healthy_{true};
 };
 
 }  // namespace unfold::server

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <string>
@@ -123,7 +124,11 @@ std::string grid_glb(int n) {
 
 constexpr int kSmallGrid = 12;
 //! Seconds of work on one core (segmentation, unfolding and packing of ~150k triangles).
-constexpr int kSlowGrid = 260;
+constexpr int kSlowGrid = 320;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 bool finished(const std::string& state) {
   return state == "succeeded" || state == "failed" || state == "cancelled";
@@ -178,10 +183,10 @@ class RedisReplicasTest : public ::testing::Test {
   }
 
   //! Starts a replica on the shared data dir and Redis; its index.
-  std::size_t start_replica(int workers = 1) {
-    replicas_.push_back(std::make_unique<LocalServer>(
-        UNFOLD_SERVER_BINARY, data_.path().string(),
-        std::vector<std::string>{"--redis", redis_->url(), "--workers", std::to_string(workers), "--quiet"}));
+  std::size_t start_replica(int workers = 1, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"--redis", redis_->url(), "--workers", std::to_string(workers), "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    replicas_.push_back(std::make_unique<LocalServer>(UNFOLD_SERVER_BINARY, data_.path().string(), args));
     EXPECT_TRUE(replicas_.back()->started());
     return replicas_.size() - 1;
   }
@@ -274,7 +279,7 @@ TEST_F(RedisReplicasTest, JobsSubmittedToABusyReplicaAreRunByBoth) {
   const std::size_t a = start_replica();
   const std::size_t b = start_replica();
   std::vector<std::string> ids;
-  const std::string body = grid_glb(kSlowGrid / 3);
+  const std::string body = grid_glb(kSlowGrid / 2);
   for (int i = 0; i < 4; ++i) ids.push_back(submit(a, body, "?padding=" + std::to_string(2 + i)));
   for (const std::string& id : ids) {
     ASSERT_FALSE(id.empty());
@@ -297,9 +302,14 @@ TEST_F(RedisReplicasTest, AReplicaKilledMidJobHasItsJobsCompletedByTheOther) {
   const std::string waiting = submit(a, body, "?padding=3");  // A is busy: it waits in Redis
   ASSERT_FALSE(waiting.empty());
   const std::size_t b = start_replica();
+  ASSERT_EQ(state_of(b, running), "running");  // still on A when A dies
   kill_replica(a);
+  const auto killed = std::chrono::steady_clock::now();
   for (const std::string& id : {running, waiting}) {
     ASSERT_TRUE(wait_finished(b, id, std::chrono::seconds(240))) << id;
+    std::cout << "[ takeover ] " << id << " done " << seconds_since(killed) << " s after the kill; ran "
+              << status(b, id).value("started_at", "") << " .. " << status(b, id).value("finished_at", "")
+              << "\n";
     EXPECT_EQ(state_of(b, id), "succeeded") << status(b, id).dump();
     auto result = client(b).Get(("/v1/jobs/" + id + "/result").c_str());
     ASSERT_TRUE(result);
@@ -308,6 +318,23 @@ TEST_F(RedisReplicasTest, AReplicaKilledMidJobHasItsJobsCompletedByTheOther) {
   EXPECT_EQ(succeeded_here(b), 2);  // B ran both: the one it took over and the waiting one
   EXPECT_EQ(redis_integer({"LLEN", "unfold:queue"}), 0);
   EXPECT_EQ(redis_integer({"SCARD", "unfold:replicas"}), 1);  // A was reaped
+}
+
+TEST_F(RedisReplicasTest, SigtermHandsTheRunningJobBackAndProgressIsSharedMeanwhile) {
+  const std::size_t a = start_replica(1, {"--shutdown-grace-s", "0"});
+  const std::string id = submit(a, grid_glb(kSlowGrid));
+  ASSERT_TRUE(eventually([&] { return state_of(a, id) == "running"; }, std::chrono::seconds(30)));
+  const std::size_t b = start_replica();
+  // B reads A's job from status.json, which A rewrites as its stage moves.
+  ASSERT_TRUE(eventually([&] { return status(b, id).value("progress", 0.0) > 0.0; }, std::chrono::seconds(30)));
+  if (state_of(b, id) != "running") GTEST_SKIP() << "the job finished before SIGTERM; nothing to hand over";
+  // No grace: A interrupts the job, puts it back on the shared queue and deregisters before it exits 0.
+  EXPECT_EQ(replicas_.at(a)->process().stop(SIGTERM), 0);
+  replicas_.at(a).reset();
+  EXPECT_EQ(redis_integer({"SCARD", "unfold:replicas"}), 1);
+  ASSERT_TRUE(wait_finished(b, id, std::chrono::seconds(240)));
+  EXPECT_EQ(state_of(b, id), "succeeded") << status(b, id).dump();
+  EXPECT_EQ(succeeded_here(b), 1);
 }
 
 TEST_F(RedisReplicasTest, DeleteOnEitherReplicaCancelsWaitingAndRunningJobs) {
