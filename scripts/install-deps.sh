@@ -8,6 +8,8 @@ packages=(
   libcpp-httplib-dev libssl-dev zlib1g-dev libbrotli-dev
   nlohmann-json3-dev libdraco-dev libtinygltf-dev libstb-dev
   libeigen3-dev libsuitesparse-dev libopenmesh-dev libgtest-dev
+  # --redis: the hiredis client library, and redis-server for the replica tests (never enabled as a service).
+  libhiredis-dev redis-server
   # An optimised BLAS for CHOLMOD's supernodal kernels (the reference BLAS is ~1.5x slower on big charts).
   libopenblas0-serial
 )

@@ -462,7 +462,10 @@ void delete_job(const RouteContext& context, const httplib::Request& req, httpli
   std::optional<JobStatus> status;
   if (context.shared) {
     auto cancelled = context.shared->cancel(id);
-    if (!cancelled) return send_error(res, api_error(ApiErrc::unavailable, cancelled.error().message));
+    if (!cancelled) {
+      res.set_header("Retry-After", kRetryAfterSeconds);
+      return send_error(res, api_error(ApiErrc::unavailable, cancelled.error().message));
+    }
     status = *cancelled;
   } else {
     status = context.queue.cancel(id);
