@@ -34,6 +34,23 @@ if removed > 0 and ARGV[2] == '1' then redis.call('RPUSH', KEYS[2], ARGV[1]) end
 return removed
 )lua";
 
+//! KEYS: queue, replica set; ARGV: the processing-list prefix, then candidate ids. Pushes each candidate that
+//! neither the queue nor any replica's processing list holds; atomic, so that two replicas recovering at
+//! once push an id only once. (It reads lists it is not given as KEYS: standalone Redis only.)
+constexpr const char* kRecoverScript = R"lua(
+local lists = {KEYS[1]}
+for _, replica in ipairs(redis.call('SMEMBERS', KEYS[2])) do table.insert(lists, ARGV[1] .. replica) end
+local pushed = 0
+for i = 2, #ARGV do
+  local held = false
+  for _, list in ipairs(lists) do
+    if redis.call('LPOS', list, ARGV[i]) then held = true; break end
+  end
+  if not held then redis.call('LPUSH', KEYS[1], ARGV[i]); pushed = pushed + 1 end
+end
+return pushed
+)lua";
+
 //! Long enough for any replica to see the request, short enough not to pile up.
 constexpr const char* kCancelKeySeconds = "86400";
 
@@ -144,9 +161,30 @@ void SharedQueue::publish_progress() {
   }
 }
 
+int SharedQueue::recover() {
+  const auto old_enough = std::chrono::system_clock::now() - options_.recovery_age;
+  std::vector<std::string> args = {"EVAL", kRecoverScript, "2", key("queue"), key("replicas"), key("processing:")};
+  for (const JobStatus& job : list())
+    if (!is_finished(job.state) && job.created_at <= old_enough) args.push_back(job.id);
+  if (args.size() == 6) return 0;
+  auto pushed = commands_->command(args);
+  const int count = pushed ? static_cast<int>(pushed->integer) : 0;
+  if (count > 0) {
+    const std::string line = "unfold-server: " + std::to_string(count) +
+                             " unfinished job folder(s) that Redis did not hold were queued again\n";
+    std::fwrite(line.data(), 1, line.size(), stderr);
+  }
+  return count;
+}
+
 void SharedQueue::maintenance_loop() {
   Complaints complaints;
+  auto next_recovery = std::chrono::steady_clock::now();
   for (unsigned tick = 0;; ++tick) {
+    if (std::chrono::steady_clock::now() >= next_recovery) {
+      recover();
+      next_recovery = std::chrono::steady_clock::now() + options_.recovery_period;
+    }
     const Status beat = heartbeat();
     healthy_ = beat.has_value();
     complaints.report(beat);

@@ -15,8 +15,8 @@
 //!             replica polls;
 //!   replays   content hash and Idempotency-Key map to the first job with SET NX.
 //!
-//! Metrics and readiness stay per replica. Redis should keep its data (appendonly) in production: the queue
-//! lives there, the job folders do not know which replica holds them.
+//! Metrics and readiness stay per replica. Redis should keep its data (appendonly) in production; should it
+//! lose it anyway, every replica periodically queues again the unfinished job folders that no list holds.
 
 #include <atomic>
 #include <chrono>
@@ -51,6 +51,11 @@ class SharedQueue {
     //! how often the heartbeat is refreshed, cancel requests polled and (every 4th tick) dead replicas reaped
     std::chrono::milliseconds tick{250};
     std::string prefix = "unfold:";  //!< the namespace of every key
+    //! a queued or running job folder at least this old that no Redis list holds (Redis lost its data, or
+    //! a replica died between writing the folder and pushing the id) is queued again; checked at start and
+    //! every `recovery_period`
+    std::chrono::seconds recovery_age{60};
+    std::chrono::seconds recovery_period{60};
   };
 
   //! Builds the work of a dispatched job (make_job_work over the server's RouteContext).
@@ -115,6 +120,8 @@ class SharedQueue {
   Status heartbeat();
   void reap();
   void poll_cancels();
+  //! Queues again the old unfinished folders that neither the queue nor any processing list holds; the number.
+  int recover();
   //! status.json of the jobs running here, when their stage or progress moved: other replicas read it.
   void publish_progress();
   void maintenance_loop();

@@ -16,11 +16,14 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 // clang-format off
+#include "pipeline/job_options.h"
 #include "server/redis_client.h"
+#include "server/routes.h"
 #include "harness.h"
 #include "support/server_process.h"
 // clang-format on
@@ -123,8 +126,10 @@ std::string grid_glb(int n) {
 }
 
 constexpr int kSmallGrid = 12;
-//! Seconds of work on one core (segmentation, unfolding and packing of ~150k triangles).
+//! One to a few seconds of work on one core (segmentation, unfolding and packing of ~200k triangles).
 constexpr int kSlowGrid = 320;
+//! Twice that: a job still running while a test starts a second replica and kills the first.
+constexpr int kSlowerGrid = 450;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -296,10 +301,9 @@ TEST_F(RedisReplicasTest, JobsSubmittedToABusyReplicaAreRunByBoth) {
 
 TEST_F(RedisReplicasTest, AReplicaKilledMidJobHasItsJobsCompletedByTheOther) {
   const std::size_t a = start_replica();
-  const std::string body = grid_glb(kSlowGrid);
-  const std::string running = submit(a, body);
+  const std::string running = submit(a, grid_glb(kSlowerGrid));
   ASSERT_TRUE(eventually([&] { return state_of(a, running) == "running"; }, std::chrono::seconds(30)));
-  const std::string waiting = submit(a, body, "?padding=3");  // A is busy: it waits in Redis
+  const std::string waiting = submit(a, grid_glb(kSlowGrid));  // A is busy: it waits in Redis
   ASSERT_FALSE(waiting.empty());
   const std::size_t b = start_replica();
   ASSERT_EQ(state_of(b, running), "running");  // still on A when A dies
@@ -322,7 +326,7 @@ TEST_F(RedisReplicasTest, AReplicaKilledMidJobHasItsJobsCompletedByTheOther) {
 
 TEST_F(RedisReplicasTest, SigtermHandsTheRunningJobBackAndProgressIsSharedMeanwhile) {
   const std::size_t a = start_replica(1, {"--shutdown-grace-s", "0"});
-  const std::string id = submit(a, grid_glb(kSlowGrid));
+  const std::string id = submit(a, grid_glb(kSlowerGrid));
   ASSERT_TRUE(eventually([&] { return state_of(a, id) == "running"; }, std::chrono::seconds(30)));
   const std::size_t b = start_replica();
   // B reads A's job from status.json, which A rewrites as its stage moves.
@@ -363,6 +367,28 @@ TEST_F(RedisReplicasTest, DeleteOnEitherReplicaCancelsWaitingAndRunningJobs) {
     EXPECT_EQ(state_of(a, id), "cancelled");
   }
   EXPECT_EQ(client(a).Delete("/v1/jobs/0123456789abcdef0123456789abcdef")->status, 404);
+}
+
+TEST_F(RedisReplicasTest, OldUnfinishedFoldersThatRedisDoesNotHoldAreQueuedAgain) {
+  // As after a Redis restart without persistence: job folders that no Redis list names.
+  auto store = JobStore::open(data_.path());
+  ASSERT_TRUE(store);
+  const std::string body = grid_glb(kSmallGrid);
+  const std::span<const std::uint8_t> input(reinterpret_cast<const std::uint8_t*>(body.data()), body.size());
+  const auto folder = [&](std::chrono::system_clock::time_point created) {
+    JobStatus queued;
+    queued.id = new_job_id();
+    queued.created_at = created;
+    EXPECT_TRUE(store->create(queued.id, input, to_json(JobOptions{}), status_document(queued)));
+    return queued.id;
+  };
+  const std::string lost = folder(std::chrono::system_clock::now() - std::chrono::minutes(5));
+  const std::string recent = folder(std::chrono::system_clock::now());  // may still be on its way to Redis
+  const std::size_t a = start_replica();
+  ASSERT_TRUE(wait_finished(a, lost, std::chrono::seconds(60)));
+  EXPECT_EQ(state_of(a, lost), "succeeded") << status(a, lost).dump();
+  EXPECT_EQ(state_of(a, recent), "queued");  // younger than the 60 s recovery age: left alone
+  EXPECT_EQ(redis_integer({"LLEN", "unfold:queue"}), 0);
 }
 
 TEST(RedisUrl, ParsesHostPortAndDatabase) {
