@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
   // whether sigwait sees an ignored signal: restore the default disposition first.
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+  // hiredis writes to its socket with write(): a Redis that went away must be an EPIPE error (the client
+  // reconnects), not the death of the process.
+  std::signal(SIGPIPE, SIG_IGN);
   sigset_t stop_signals;
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGINT);

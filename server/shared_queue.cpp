@@ -282,7 +282,12 @@ void SharedQueue::on_status(const JobStatus& status) {
 
 std::optional<JobStatus> SharedQueue::status(const std::string& id) const {
   if (queue_)
-    if (auto local = queue_->status(id)) return local;
+    if (auto local = queue_->status(id)) {
+      // The queue changes its record before its observer writes status.json: until on_status has, the
+      // other replicas still read the old state, and so does this one (a job is finished for all at once).
+      std::lock_guard lock(mutex_);
+      if (!is_finished(local->state) || !held_.contains(id)) return local;
+    }
   if (!store_ || !is_valid_job_id(id)) return std::nullopt;
   auto document = store_->read_status(id);
   if (!document) return std::nullopt;

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -142,20 +143,23 @@ bool finished(const std::string& state) {
 //! redis-server on 127.0.0.1:<free port>, no persistence, in its own temp dir; stopped at destruction.
 class RedisProcess {
  public:
-  explicit RedisProcess(const TempDir& dir) {
-    const std::string binary = which("redis-server");
-    if (binary.empty()) return;
+  explicit RedisProcess(const TempDir& dir) : binary_(which("redis-server")), dir_(dir.path()) {
+    if (binary_.empty()) return;
     port_ = free_port();
+    start();
+  }
+  ~RedisProcess() { stop(); }
+  //! Starts it (again) on the same port; ready() says whether it answers.
+  void start() {
     process_ = std::make_unique<ServerProcess>(
-        binary, std::vector<std::string>{"--port", std::to_string(port_), "--bind", "127.0.0.1", "--save", "",
-                                         "--appendonly", "no", "--dir", dir.path().string(), "--logfile",
-                                         (dir.path() / "redis.log").string()});
+        binary_, std::vector<std::string>{"--port", std::to_string(port_), "--bind", "127.0.0.1", "--save", "",
+                                          "--appendonly", "no", "--dir", dir_.string(), "--logfile",
+                                          (dir_ / "redis.log").string()});
     ready_ = eventually([&] { return client() != nullptr; }, std::chrono::seconds(10));
   }
-  ~RedisProcess() {
-    if (process_) process_->stop();
-  }
-  bool installed() const { return process_ != nullptr; }
+  //! SIGTERM, and the exit code.
+  int stop() { return process_ ? process_->stop() : -1; }
+  bool installed() const { return !binary_.empty(); }
   bool ready() const { return ready_; }
   std::string url() const { return "redis://127.0.0.1:" + std::to_string(port_); }
   //! A fresh connection, or null when Redis does not answer PING.
@@ -166,6 +170,8 @@ class RedisProcess {
   }
 
  private:
+  std::string binary_;
+  std::filesystem::path dir_;
   std::unique_ptr<ServerProcess> process_;
   int port_ = -1;
   bool ready_ = false;
@@ -389,6 +395,28 @@ TEST_F(RedisReplicasTest, OldUnfinishedFoldersThatRedisDoesNotHoldAreQueuedAgain
   EXPECT_EQ(state_of(a, lost), "succeeded") << status(a, lost).dump();
   EXPECT_EQ(state_of(a, recent), "queued");  // younger than the 60 s recovery age: left alone
   EXPECT_EQ(redis_integer({"LLEN", "unfold:queue"}), 0);
+}
+
+TEST_F(RedisReplicasTest, ARedisOutageIsA503AndTheReplicaReconnects) {
+  const std::size_t a = start_replica();
+  EXPECT_EQ(client(a).Get("/readyz")->status, 200);
+  ASSERT_EQ(redis_->stop(), 0);
+  ASSERT_TRUE(eventually([&] { return client(a).Get("/readyz")->status == 503; }));
+  const std::string body = grid_glb(kSmallGrid);
+  auto refused = client(a).Post("/v1/jobs", body, "model/gltf-binary");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 503);
+  EXPECT_EQ(body_json(refused)["error"].value("code", ""), "unavailable");
+  EXPECT_FALSE(refused->get_header_value("Retry-After").empty());
+  EXPECT_EQ(body_json(client(a).Get("/v1/jobs")).value("total", -1), 0);  // a refused job leaves nothing
+
+  redis_->start();  // empty: it kept nothing
+  ASSERT_TRUE(redis_->ready());
+  ASSERT_TRUE(eventually([&] { return client(a).Get("/readyz")->status == 200; }));
+  const std::string id = submit(a, body);
+  ASSERT_TRUE(wait_finished(a, id, std::chrono::seconds(60)));
+  EXPECT_EQ(state_of(a, id), "succeeded");
+  EXPECT_EQ(redis_integer({"SCARD", "unfold:replicas"}), 1);  // the heartbeat registered A again
 }
 
 TEST(RedisUrl, ParsesHostPortAndDatabase) {
