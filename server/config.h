@@ -34,7 +34,7 @@ struct ServerConfig {
   std::filesystem::path tls_cert;       //!< --tls-cert: PEM certificate; with --tls-key, serve HTTPS
   std::filesystem::path tls_key;        //!< --tls-key: PEM private key
   std::string cors_origin;              //!< --cors-origin: the allowed origin; empty = no CORS headers
-  std::string redis_url;                //!< --redis: redis://host[:port][/db] of the shared queue; empty = none
+  std::string redis_url;                //!< --redis: redis://host[:port][/db] shared queue; empty = none
   bool log_requests = true;             //!< --quiet turns the per-request JSON log lines off
 };
 

@@ -77,7 +77,8 @@ Result<RedisUrl> parse_redis_url(std::string_view url) {
   } else if (const auto colon = rest.rfind(':'); colon != std::string_view::npos) {
     host = rest.substr(0, colon);
     port = rest.substr(colon + 1);
-    if (port.empty()) return fail(Errc::invalid_argument, "--redis: empty port in '" + std::string(url) + "'");
+    if (port.empty())
+      return fail(Errc::invalid_argument, "--redis: empty port in '" + std::string(url) + "'");
   }
   if (host.empty()) return fail(Errc::invalid_argument, "--redis: no host in '" + std::string(url) + "'");
   out.host = std::string(host);

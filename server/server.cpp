@@ -41,7 +41,8 @@ Result<std::unique_ptr<Server>> Server::create(const ServerConfig& config, JobRu
     if (!connected) return std::unexpected(connected.error());
     shared = std::move(*connected);
   }
-  std::unique_ptr<Server> server(new Server(resolved, std::move(*store), std::move(runner), std::move(shared)));
+  std::unique_ptr<Server> server(
+      new Server(resolved, std::move(*store), std::move(runner), std::move(shared)));
   UNFOLD_RETURN_IF_ERROR(server->make_listener());
   if (server->shared_)
     UNFOLD_RETURN_IF_ERROR(server->start_shared());
@@ -50,7 +51,8 @@ Result<std::unique_ptr<Server>> Server::create(const ServerConfig& config, JobRu
   return server;
 }
 
-Server::Server(const ServerConfig& config, JobStore store, JobRunner runner, std::unique_ptr<SharedQueue> shared)
+Server::Server(const ServerConfig& config, JobStore store, JobRunner runner,
+               std::unique_ptr<SharedQueue> shared)
     : config_(config), store_(std::move(store)) {
   const JobStore* persisted = &store_;
   SharedQueue* shared_queue = shared.get();
@@ -140,9 +142,10 @@ void Server::reload() {
 //! be writing it), the shared queue hands out the jobs.
 Status Server::start_shared() {
   const RouteContext* routes = routes_.get();
-  UNFOLD_RETURN_IF_ERROR(shared_->start(*queue_, store_, [routes](const std::string& id, const JobOptions& options) {
-    return make_job_work(*routes, id, options);
-  }));
+  UNFOLD_RETURN_IF_ERROR(
+      shared_->start(*queue_, store_, [routes](const std::string& id, const JobOptions& options) {
+        return make_job_work(*routes, id, options);
+      }));
   routes_->state->ready = true;
   if (config_.result_ttl_s > 0) sweeper_ = std::thread([this] { sweeper_loop(); });
   return {};

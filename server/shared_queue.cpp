@@ -127,8 +127,9 @@ void SharedQueue::reap() {
   if (!members) return;
   for (const RedisReply& member : members->elements) {
     if (member.text == replica_ || member.text.empty()) continue;
-    auto moved = commands_->command({"EVAL", kReapScript, "4", heartbeat_key(member.text),
-                                     processing_key(member.text), key("queue"), key("replicas"), member.text});
+    auto moved =
+        commands_->command({"EVAL", kReapScript, "4", heartbeat_key(member.text), processing_key(member.text),
+                            key("queue"), key("replicas"), member.text});
     if (moved && moved->integer > 0) {
       const std::string line = "unfold-server: replica " + member.text + " stopped answering; " +
                                std::to_string(moved->integer) + " of its jobs queued again\n";
@@ -163,7 +164,8 @@ void SharedQueue::publish_progress() {
 
 int SharedQueue::recover() {
   const auto old_enough = std::chrono::system_clock::now() - options_.recovery_age;
-  std::vector<std::string> args = {"EVAL", kRecoverScript, "2", key("queue"), key("replicas"), key("processing:")};
+  std::vector<std::string> args = {"EVAL",       kRecoverScript,  "2",
+                                   key("queue"), key("replicas"), key("processing:")};
   for (const JobStatus& job : list())
     if (!is_finished(job.state) && job.created_at <= old_enough) args.push_back(job.id);
   if (args.size() == 6) return 0;
@@ -228,8 +230,10 @@ void SharedQueue::dispatch(const std::string& id) {
     std::lock_guard lock(mutex_);
     if (stopping_) return drop(true);
   }
-  auto document = is_valid_job_id(id) ? store_->read_status(id) : Result<nlohmann::json>(fail(Errc::internal, ""));
-  auto status = document ? status_from_document(*document) : Result<JobStatus>(std::unexpected(document.error()));
+  auto document =
+      is_valid_job_id(id) ? store_->read_status(id) : Result<nlohmann::json>(fail(Errc::internal, ""));
+  auto status =
+      document ? status_from_document(*document) : Result<JobStatus>(std::unexpected(document.error()));
   if (!status || status->id != id || is_finished(status->state)) return drop(false);  // gone (TTL) or done
   if (auto asked = commands_->command({"EXISTS", key("cancel:" + id)}); asked && asked->integer == 1) {
     status->state = JobState::cancelled;
@@ -243,7 +247,8 @@ void SharedQueue::dispatch(const std::string& id) {
                                 : Result<JobOptions>(std::unexpected(stored_options.error()));
   if (!options) {
     status->state = JobState::failed;
-    status->error = Error{Errc::internal, "the stored options could not be read: " + options.error().message, {}};
+    status->error =
+        Error{Errc::internal, "the stored options could not be read: " + options.error().message, {}};
     status->finished_at = std::chrono::system_clock::now();
     (void)store_->write_status(id, status_document(*status));
     return drop(false);
@@ -327,7 +332,8 @@ Result<SharedQueue::Admission> SharedQueue::submit(const std::string& id, const 
                                                    const std::string& idempotency_key) {
   auto waiting = commands_->command({"LLEN", key("queue")});
   if (!waiting) return std::unexpected(waiting.error());
-  if (waiting->integer >= static_cast<long long>(options_.capacity)) return Admission{Admission::Kind::full, {}};
+  if (waiting->integer >= static_cast<long long>(options_.capacity))
+    return Admission{Admission::Kind::full, {}};
   if (!idempotency_key.empty()) {
     const std::string name = key("key:" + idempotency_key);
     auto claimed = commands_->command({"SET", name, id, "NX"});
@@ -360,7 +366,8 @@ Result<std::optional<JobStatus>> SharedQueue::cancel(const std::string& id) {
     if (auto local = queue_->status(id); local && !is_finished(local->state)) return queue_->cancel(id);
   auto job = status(id);
   if (!job || is_finished(job->state)) return job;
-  UNFOLD_RETURN_IF_ERROR(as_status(commands_->command({"SET", key("cancel:" + id), "1", "EX", kCancelKeySeconds})));
+  UNFOLD_RETURN_IF_ERROR(
+      as_status(commands_->command({"SET", key("cancel:" + id), "1", "EX", kCancelKeySeconds})));
   auto removed = commands_->command({"LREM", key("queue"), "0", id});
   if (!removed) return std::unexpected(removed.error());
   if (removed->integer == 0) return job;  // taken by a replica, which sees the request

@@ -28,9 +28,9 @@
 #include <mutex>
 #include <optional>
 #include <set>
-#include <utility>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "common/result.h"
@@ -120,7 +120,8 @@ class SharedQueue {
   Status heartbeat();
   void reap();
   void poll_cancels();
-  //! Queues again the old unfinished folders that neither the queue nor any processing list holds; the number.
+  //! Queues again the old unfinished folders that neither the queue nor any processing list holds; the
+  //! number.
   int recover();
   //! status.json of the jobs running here, when their stage or progress moved: other replicas read it.
   void publish_progress();
@@ -143,7 +144,7 @@ class SharedQueue {
   std::condition_variable wake_;
   std::set<std::string> held_;  //!< ids taken from the shared queue and not finished here yet
   std::map<std::string, std::pair<std::string, double>> published_;  //!< stage and progress last written
-  bool stopping_ = false;       //!< no more dispatching
+  bool stopping_ = false;                                            //!< no more dispatching
   bool released_ = false;
   std::thread dispatcher_;
   std::thread maintenance_;

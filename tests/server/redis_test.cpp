@@ -96,7 +96,9 @@ std::string grid_glb(int n) {
       {"buffers", {{{"byteLength", bin.size()}}}},
       {"bufferViews",
        {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", position_offset}, {"target", 34963}},
-        {{"buffer", 0}, {"byteOffset", position_offset}, {"byteLength", bin.size() - position_offset},
+        {{"buffer", 0},
+         {"byteOffset", position_offset},
+         {"byteLength", bin.size() - position_offset},
          {"target", 34962}}}},
       {"accessors",
        {{{"bufferView", 0}, {"componentType", 5125}, {"count", indices.size()}, {"type", "SCALAR"}},
@@ -152,8 +154,8 @@ class RedisProcess {
   //! Starts it (again) on the same port; ready() says whether it answers.
   void start() {
     process_ = std::make_unique<ServerProcess>(
-        binary_, std::vector<std::string>{"--port", std::to_string(port_), "--bind", "127.0.0.1", "--save", "",
-                                          "--appendonly", "no", "--dir", dir_.string(), "--logfile",
+        binary_, std::vector<std::string>{"--port", std::to_string(port_), "--bind", "127.0.0.1", "--save",
+                                          "", "--appendonly", "no", "--dir", dir_.string(), "--logfile",
                                           (dir_ / "redis.log").string()});
     ready_ = eventually([&] { return client() != nullptr; }, std::chrono::seconds(10));
   }
@@ -195,7 +197,8 @@ class RedisReplicasTest : public ::testing::Test {
 
   //! Starts a replica on the shared data dir and Redis; its index.
   std::size_t start_replica(int workers = 1, std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {"--redis", redis_->url(), "--workers", std::to_string(workers), "--quiet"};
+    std::vector<std::string> args = {"--redis", redis_->url(), "--workers", std::to_string(workers),
+                                     "--quiet"};
     args.insert(args.end(), extra.begin(), extra.end());
     replicas_.push_back(std::make_unique<LocalServer>(UNFOLD_SERVER_BINARY, data_.path().string(), args));
     EXPECT_TRUE(replicas_.back()->started());
@@ -209,7 +212,8 @@ class RedisReplicasTest : public ::testing::Test {
   std::string submit(std::size_t replica, const std::string& body, const std::string& query = "") {
     auto res = client(replica).Post(("/v1/jobs" + query).c_str(), body, "model/gltf-binary");
     if (!res || res->status != 202) {
-      ADD_FAILURE() << "POST failed: " << (res ? std::to_string(res->status) + " " + res->body : "no response");
+      ADD_FAILURE() << "POST failed: "
+                    << (res ? std::to_string(res->status) + " " + res->body : "no response");
       return "";
     }
     return body_json(res).value("id", "");
@@ -336,7 +340,8 @@ TEST_F(RedisReplicasTest, SigtermHandsTheRunningJobBackAndProgressIsSharedMeanwh
   ASSERT_TRUE(eventually([&] { return state_of(a, id) == "running"; }, std::chrono::seconds(30)));
   const std::size_t b = start_replica();
   // B reads A's job from status.json, which A rewrites as its stage moves.
-  ASSERT_TRUE(eventually([&] { return status(b, id).value("progress", 0.0) > 0.0; }, std::chrono::seconds(30)));
+  ASSERT_TRUE(
+      eventually([&] { return status(b, id).value("progress", 0.0) > 0.0; }, std::chrono::seconds(30)));
   if (state_of(b, id) != "running") GTEST_SKIP() << "the job finished before SIGTERM; nothing to hand over";
   // No grace: A interrupts the job, puts it back on the shared queue and deregisters before it exits 0.
   EXPECT_EQ(replicas_.at(a)->process().stop(SIGTERM), 0);
@@ -434,9 +439,9 @@ TEST(RedisUrl, ParsesHostPortAndDatabase) {
   ASSERT_TRUE(v6) << v6.error().message;
   EXPECT_EQ(v6->host, "::1");
   EXPECT_EQ(v6->port, 6380);
-  for (const char* bad : {"cache:6379", "http://cache", "redis://", "redis://:6379", "redis://h:0",
-                          "redis://h:70000", "redis://h:x", "redis://h:", "redis://h/db", "redis://u:p@h",
-                          "redis://[::1"}) {
+  for (const char* bad :
+       {"cache:6379", "http://cache", "redis://", "redis://:6379", "redis://h:0", "redis://h:70000",
+        "redis://h:x", "redis://h:", "redis://h/db", "redis://u:p@h", "redis://[::1"}) {
     auto parsed = parse_redis_url(bad);
     EXPECT_FALSE(parsed) << bad;
     if (!parsed) {
@@ -451,8 +456,9 @@ TEST(RedisStartup, ABadUrlOrAnUnreachableRedisFailsTheStart) {
                         {"--port", "0", "--data-dir", dir.path().string(), "--redis", "localhost:6379"});
   EXPECT_EQ(bad_url.read_all().find("listening"), std::string::npos);
   EXPECT_EQ(bad_url.wait(), 2);  // a usage error
-  ServerProcess unreachable(UNFOLD_SERVER_BINARY, {"--port", "0", "--data-dir", dir.path().string(), "--redis",
-                                                   "redis://127.0.0.1:" + std::to_string(free_port())});
+  ServerProcess unreachable(UNFOLD_SERVER_BINARY,
+                            {"--port", "0", "--data-dir", dir.path().string(), "--redis",
+                             "redis://127.0.0.1:" + std::to_string(free_port())});
   EXPECT_EQ(unreachable.read_all().find("listening"), std::string::npos);
   EXPECT_EQ(unreachable.wait(), 1);
 }
