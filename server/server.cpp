@@ -37,6 +37,8 @@ Result<std::unique_ptr<Server>> Server::create(const ServerConfig& config, JobRu
     SharedQueue::Options options;
     options.workers = effective_workers(resolved);
     options.capacity = resolved.queue_size;
+    if (resolved.result_ttl_s > 0)
+      options.index_ttl = std::chrono::seconds(resolved.result_ttl_s + resolved.job_timeout_s);
     auto connected = SharedQueue::connect(resolved.redis_url, options);
     if (!connected) return std::unexpected(connected.error());
     shared = std::move(*connected);

@@ -328,6 +328,17 @@ bool SharedQueue::replayable(const std::string& id) const {
   return job && job->state != JobState::failed && job->state != JobState::cancelled;
 }
 
+std::vector<std::string> SharedQueue::index_set(const std::string& name, const std::string& id,
+                                                bool only_new) const {
+  std::vector<std::string> command = {"SET", name, id};
+  if (only_new) command.push_back("NX");
+  if (options_.index_ttl.count() > 0) {
+    command.push_back("EX");
+    command.push_back(std::to_string(options_.index_ttl.count()));
+  }
+  return command;
+}
+
 Result<SharedQueue::Admission> SharedQueue::submit(const std::string& id, const std::string& hash,
                                                    const std::string& idempotency_key) {
   auto waiting = commands_->command({"LLEN", key("queue")});
@@ -336,25 +347,26 @@ Result<SharedQueue::Admission> SharedQueue::submit(const std::string& id, const 
     return Admission{Admission::Kind::full, {}};
   if (!idempotency_key.empty()) {
     const std::string name = key("key:" + idempotency_key);
-    auto claimed = commands_->command({"SET", name, id, "NX"});
+    auto claimed = commands_->command(index_set(name, id, true));
     if (!claimed) return std::unexpected(claimed.error());
     if (claimed->is_nil()) {
       if (auto first = find_key(idempotency_key); first && status(*first))
         return Admission{Admission::Kind::replayed, *first};
-      UNFOLD_RETURN_IF_ERROR(as_status(commands_->command({"SET", name, id})));  // its job is gone
+      UNFOLD_RETURN_IF_ERROR(as_status(commands_->command(index_set(name, id, false))));  // its job is gone
     }
   }
   if (!hash.empty()) {
     const std::string name = key("hash:" + hash);
-    auto claimed = commands_->command({"SET", name, id, "NX"});
+    auto claimed = commands_->command(index_set(name, id, true));
     if (!claimed) return std::unexpected(claimed.error());
     if (claimed->is_nil()) {
       if (auto first = find_hash(hash); first && replayable(*first)) {
         if (!idempotency_key.empty())
-          (void)commands_->command({"SET", key("key:" + idempotency_key), *first});
+          (void)commands_->command(index_set(key("key:" + idempotency_key), *first, false));
         return Admission{Admission::Kind::replayed, *first};
       }
-      UNFOLD_RETURN_IF_ERROR(as_status(commands_->command({"SET", name, id})));  // failed or gone: recompute
+      // failed, cancelled or gone: this one recomputes
+      UNFOLD_RETURN_IF_ERROR(as_status(commands_->command(index_set(name, id, false))));
     }
   }
   UNFOLD_RETURN_IF_ERROR(as_status(commands_->command({"LPUSH", key("queue"), id})));

@@ -56,6 +56,10 @@ class SharedQueue {
     //! every `recovery_period`
     std::chrono::seconds recovery_age{60};
     std::chrono::seconds recovery_period{60};
+    //! how long a content hash or Idempotency-Key entry lives (--result-ttl-s plus the job timeout, so at
+    //! least as long as its job's folder, give or take the time queued); zero = forever. An entry whose
+    //! job is gone is ignored anyway: this only bounds Redis' memory.
+    std::chrono::seconds index_ttl{0};
   };
 
   //! Builds the work of a dispatched job (make_job_work over the server's RouteContext).
@@ -129,6 +133,8 @@ class SharedQueue {
   void dispatch_loop();
   void dispatch(const std::string& id);
   void finish_locally(const std::string& id, const JobStatus& status);
+  //! SET name id [NX] [EX index_ttl]
+  std::vector<std::string> index_set(const std::string& name, const std::string& id, bool only_new) const;
   //! Whether the job a replay would return is still worth returning (exists, not failed or cancelled).
   bool replayable(const std::string& id) const;
 

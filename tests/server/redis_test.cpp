@@ -19,6 +19,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <thread>
 #include <vector>
 
 // clang-format off
@@ -422,6 +423,64 @@ TEST_F(RedisReplicasTest, ARedisOutageIsA503AndTheReplicaReconnects) {
   ASSERT_TRUE(wait_finished(a, id, std::chrono::seconds(60)));
   EXPECT_EQ(state_of(a, id), "succeeded");
   EXPECT_EQ(redis_integer({"SCARD", "unfold:replicas"}), 1);  // the heartbeat registered A again
+}
+
+TEST_F(RedisReplicasTest, IdenticalRequestsToBothReplicasAtOnceMakeOneJob) {
+  const std::size_t a = start_replica();
+  const std::size_t b = start_replica();
+  const std::string body = grid_glb(kSmallGrid + 1);
+  for (int round = 0; round < 3; ++round) {  // three different bodies, each posted to A and B at once
+    const std::string query = "?padding=" + std::to_string(2 + round);
+    std::string ids[2];
+    std::thread to_b([&] {
+      ids[1] =
+          body_json(client(b).Post(("/v1/jobs" + query).c_str(), body, "model/gltf-binary")).value("id", "");
+    });
+    ids[0] =
+        body_json(client(a).Post(("/v1/jobs" + query).c_str(), body, "model/gltf-binary")).value("id", "");
+    to_b.join();
+    EXPECT_FALSE(ids[0].empty());
+    EXPECT_EQ(ids[0], ids[1]) << "round " << round;
+  }
+  // An Idempotency-Key used on A returns A's job on B, even with another body.
+  auto keyed = client(a).Post("/v1/jobs", {{"Idempotency-Key", "build-42"}}, grid_glb(kSmallGrid + 3),
+                              "model/gltf-binary");
+  ASSERT_TRUE(keyed);
+  const std::string keyed_id = body_json(keyed).value("id", "");
+  auto again = client(b).Post("/v1/jobs", {{"Idempotency-Key", "build-42"}}, grid_glb(kSmallGrid + 2),
+                              "model/gltf-binary");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->get_header_value("Idempotent-Replayed"), "true");
+  EXPECT_EQ(body_json(again).value("id", ""), keyed_id);
+  const json list = body_json(client(b).Get("/v1/jobs"));
+  EXPECT_EQ(list.value("total", 0), 4);  // no folder left behind by the requests that lost
+  for (const auto& job : list["jobs"])
+    EXPECT_TRUE(wait_finished(b, job.value("id", ""), std::chrono::seconds(60)));
+}
+
+TEST_F(RedisReplicasTest, TheClientIsBinarySafeAndReportsRedisErrors) {
+  auto connection = redis_->client();
+  ASSERT_TRUE(connection);
+  const std::string value("a\0b\r\nc", 7);
+  auto set = connection->command({"SET", "unfold-test:binary", value});
+  ASSERT_TRUE(set) << set.error().message;
+  EXPECT_EQ(set->text, "OK");
+  auto got = connection->command({"GET", "unfold-test:binary"});
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->text, value);
+  EXPECT_TRUE(connection->command({"GET", "unfold-test:none"})->is_nil());
+  ASSERT_TRUE(connection->command({"RPUSH", "unfold-test:list", "x", "y"}));
+  auto range = connection->command({"LRANGE", "unfold-test:list", "0", "-1"});
+  ASSERT_TRUE(range);
+  ASSERT_EQ(range->elements.size(), 2u);
+  EXPECT_EQ(range->elements[1].text, "y");
+  auto wrong = connection->command({"INCR", "unfold-test:list"});  // WRONGTYPE
+  ASSERT_FALSE(wrong);
+  EXPECT_EQ(wrong.error().message.rfind("redis: INCR: WRONGTYPE", 0), 0u) << wrong.error().message;
+  EXPECT_EQ(connection->command({"INCR", "unfold-test:n"})->integer, 1);  // usable after an error reply
+  auto other_db = RedisClient::connect(*parse_redis_url(redis_->url() + "/3"), {});
+  ASSERT_TRUE(other_db);
+  EXPECT_TRUE((*other_db)->command({"GET", "unfold-test:binary"})->is_nil());  // SELECTed db 3
 }
 
 TEST(RedisUrl, ParsesHostPortAndDatabase) {
