@@ -140,8 +140,8 @@ void Server::reload() {
   if (config_.result_ttl_s > 0) sweeper_ = std::thread([this] { sweeper_loop(); });
 }
 
-//! With --redis the data directory is everyone's: no folder is reloaded or deleted here (another replica may
-//! be writing it), the shared queue hands out the jobs.
+//! With --redis the data directory is everyone's: at startup no folder is reloaded or deleted (another
+//! replica may be writing it); the shared queue hands out the jobs.
 Status Server::start_shared() {
   const RouteContext* routes = routes_.get();
   UNFOLD_RETURN_IF_ERROR(

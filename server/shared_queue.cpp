@@ -111,6 +111,7 @@ Status SharedQueue::start(JobQueue& queue, const JobStore& store, WorkFactory ma
   store_ = &store;
   make_work_ = std::move(make_work);
   UNFOLD_RETURN_IF_ERROR(heartbeat());  // before joining the set, so that no reaper sees us without one
+  heartbeat_ = std::thread([this] { heartbeat_loop(); });
   maintenance_ = std::thread([this] { maintenance_loop(); });
   dispatcher_ = std::thread([this] { dispatch_loop(); });
   return {};
@@ -179,23 +180,32 @@ int SharedQueue::recover() {
   return count;
 }
 
-void SharedQueue::maintenance_loop() {
+bool SharedQueue::wait_tick() {
+  std::unique_lock lock(mutex_);
+  return !wake_.wait_for(lock, options_.tick, [this] { return maintenance_stop_.load(); });
+}
+
+void SharedQueue::heartbeat_loop() {
   Complaints complaints;
+  do {
+    const Status beat = heartbeat();
+    healthy_ = beat.has_value();
+    complaints.report(beat);
+  } while (wait_tick());
+}
+
+void SharedQueue::maintenance_loop() {
   auto next_recovery = std::chrono::steady_clock::now();
-  for (unsigned tick = 0;; ++tick) {
+  unsigned tick = 0;
+  do {
+    poll_cancels();
+    publish_progress();
+    if (tick++ % 4 == 0) reap();
     if (std::chrono::steady_clock::now() >= next_recovery) {
       recover();
       next_recovery = std::chrono::steady_clock::now() + options_.recovery_period;
     }
-    const Status beat = heartbeat();
-    healthy_ = beat.has_value();
-    complaints.report(beat);
-    poll_cancels();
-    publish_progress();
-    if (tick % 4 == 0) reap();
-    std::unique_lock lock(mutex_);
-    if (wake_.wait_for(lock, options_.tick, [this] { return maintenance_stop_.load(); })) return;
-  }
+  } while (wait_tick());
 }
 
 void SharedQueue::dispatch_loop() {
@@ -408,6 +418,7 @@ void SharedQueue::release() {
     maintenance_stop_ = true;
   }
   wake_.notify_all();
+  if (heartbeat_.joinable()) heartbeat_.join();
   if (maintenance_.joinable()) maintenance_.join();
   if (!queue_) return;  // never started
   (void)commands_->command({"EVAL", kReleaseScript, "2", processing_key(replica_), key("queue")});

@@ -48,7 +48,8 @@ class SharedQueue {
     std::size_t capacity = 64;  //!< jobs that may wait in the shared queue; submit() refuses more
     //! how long a replica's heartbeat key lives; a replica silent for longer is taken for dead
     std::chrono::milliseconds heartbeat_ttl{3000};
-    //! how often the heartbeat is refreshed, cancel requests polled and (every 4th tick) dead replicas reaped
+    //! how often the heartbeat is refreshed, cancel requests polled, progress published and (every 4th
+    //! tick) dead replicas reaped
     std::chrono::milliseconds tick{250};
     std::string prefix = "unfold:";  //!< the namespace of every key
     //! a queued or running job folder at least this old that no Redis list holds (Redis lost its data, or
@@ -129,6 +130,10 @@ class SharedQueue {
   int recover();
   //! status.json of the jobs running here, when their stage or progress moved: other replicas read it.
   void publish_progress();
+  //! Waits one tick; false once release() asks the loops to end.
+  bool wait_tick();
+  //! Its own thread, so that nothing slow (a recovery scan of a large data dir) delays the heartbeat.
+  void heartbeat_loop();
   void maintenance_loop();
   void dispatch_loop();
   void dispatch(const std::string& id);
@@ -153,6 +158,7 @@ class SharedQueue {
   bool stopping_ = false;                                            //!< no more dispatching
   bool released_ = false;
   std::thread dispatcher_;
+  std::thread heartbeat_;
   std::thread maintenance_;
   std::atomic<bool> maintenance_stop_{false};
   std::atomic<bool> healthy_{true};
