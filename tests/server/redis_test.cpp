@@ -24,6 +24,7 @@
 
 // clang-format off
 #include "pipeline/job_options.h"
+#include "server/config.h"
 #include "server/redis_client.h"
 #include "server/routes.h"
 #include "harness.h"
@@ -507,6 +508,29 @@ TEST(RedisUrl, ParsesHostPortAndDatabase) {
       EXPECT_EQ(parsed.error().message.rfind("--redis: ", 0), 0u) << parsed.error().message;
     }
   }
+}
+
+TEST(RedisUrl, TheFlagAndItsVariableAreValidated) {
+  const std::vector<std::string_view> bad = {"--redis", "http://cache:6379"};
+  auto flag = parse_command_line(bad);
+  ASSERT_FALSE(flag);
+  EXPECT_NE(flag.error().message.find("--redis"), std::string::npos) << flag.error().message;
+  const auto env = [](std::string_view name) -> std::optional<std::string> {
+    if (name == "UNFOLD_REDIS") return "redis://cache:99999";
+    return std::nullopt;
+  };
+  auto variable = parse_command_line({}, env);
+  ASSERT_FALSE(variable);
+  EXPECT_EQ(variable.error().message.rfind("UNFOLD_REDIS: ", 0), 0u) << variable.error().message;
+  const auto valid_env = [](std::string_view name) -> std::optional<std::string> {
+    if (name == "UNFOLD_REDIS") return "redis://from-env";
+    return std::nullopt;
+  };
+  EXPECT_EQ(parse_command_line({}, valid_env)->config.redis_url, "redis://from-env");
+  const std::vector<std::string_view> good = {"--redis", "redis://cache:6380/2"};
+  auto wins = parse_command_line(good, valid_env);  // the flag wins over the variable
+  ASSERT_TRUE(wins) << wins.error().message;
+  EXPECT_EQ(wins->config.redis_url, "redis://cache:6380/2");
 }
 
 TEST(RedisStartup, ABadUrlOrAnUnreachableRedisFailsTheStart) {
