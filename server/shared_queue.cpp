@@ -263,22 +263,24 @@ void SharedQueue::dispatch(const std::string& id) {
     (void)store_->write_status(id, status_document(*status));
     return drop(false);
   }
+  {
+    std::lock_guard lock(mutex_);
+    // Held here already (pushed back while it still runs here): that run removes every copy of the id.
+    if (!held_.insert(id).second) return;
+  }
   JobStatus queued;  // a job taken over from a dead replica starts afresh
   queued.id = id;
   queued.created_at = status->created_at;
   (void)store_->write_status(id, status_document(queued));
-  {
-    std::lock_guard lock(mutex_);
-    held_.insert(id);
-  }
   if (queue_->requeue(id, make_work_(id, *options), status->created_at)) return;
   std::lock_guard lock(mutex_);
   held_.erase(id);
-  // Known here already: still running here (a stale copy of the id), or finished here; or shutting down.
   const auto local = queue_->status(id);
-  if (local && !is_finished(local->state)) return;
-  if (local) (void)store_->write_status(id, status_document(*local));  // undo the queued document
-  drop(!local);
+  if (local && is_finished(local->state)) {  // it ran here before: undo the queued document
+    (void)store_->write_status(id, status_document(*local));
+    return drop(false);
+  }
+  drop(true);  // shutting down: back onto the queue for another replica
 }
 
 void SharedQueue::on_status(const JobStatus& status) {
