@@ -7,9 +7,10 @@ add_subdirectory(param)
 add_subdirectory(pack)
 add_subdirectory(metrics)
 add_subdirectory(pipeline)
+add_subdirectory(preview)
 
 add_library(unfold_core INTERFACE)
 add_library(unfold::core ALIAS unfold_core)
 target_link_libraries(unfold_core INTERFACE
   unfold::common unfold::mesh unfold::io unfold::segment unfold::param unfold::pack unfold::metrics
-  unfold::pipeline)
+  unfold::pipeline unfold::preview)

@@ -2,7 +2,8 @@
 # unfold-server executable.
 find_package(OpenSSL REQUIRED)
 add_library(unfold_server_lib STATIC config.cpp content_hash.cpp error_mapping.cpp job_queue.cpp job_store.cpp
-            routes.cpp server.cpp service_state.cpp triangle_count.cpp)
+            routes.cpp server.cpp service_state.cpp triangle_count.cpp
+            callback_sender.cpp events_route.cpp http_reply.cpp job_events.cpp preview_route.cpp unwrap_route.cpp)
 add_library(unfold::server ALIAS unfold_server_lib)
 target_include_directories(unfold_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(unfold_server_lib

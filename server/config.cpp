@@ -14,7 +14,8 @@ constexpr std::string_view kValueFlags[] = {
     "--host",        "--port",         "--workers",          "--data-dir",
     "--max-body-mb", "--queue-size",   "--max-triangles",    "--job-timeout-s",
     "--max-uploads", "--result-ttl-s", "--shutdown-grace-s", "--api-keys-file",
-    "--tls-cert",    "--tls-key",      "--cors-origin",      "--redis"};
+    "--tls-cert",    "--tls-key",      "--cors-origin",      "--redis",
+    "--callback-secret", "--sync-max-triangles"};
 
 Result<long long> parse_integer(std::string_view flag, std::string_view text, long long lo, long long hi) {
   long long value = 0;
@@ -72,6 +73,9 @@ Status apply_flag(ServerConfig& config, std::string_view flag, std::string_view 
   if (flag == "--tls-key") return set_path(config.tls_key, flag, value);
   if (flag == "--cors-origin") return set_text(config.cors_origin, flag, value);
   if (flag == "--redis") return set_text(config.redis_url, flag, value);
+  if (flag == "--callback-secret") return set_text(config.callback_secret, flag, value);
+  if (flag == "--sync-max-triangles")
+    return set_integer(config.sync_max_triangles, flag, value, 1, 1LL << 40);
   return fail(Errc::invalid_argument, "unknown flag " + std::string(flag) + " (see --help)");
 }
 
@@ -210,6 +214,12 @@ std::string usage() {
          "  --cors-origin O       answer CORS (Access-Control-Allow-Origin: O, preflight OPTIONS 204);\n"
          "                        off unless given\n"
          "  --redis URL           a shared Redis job store: NOT SUPPORTED YET; the server refuses to start\n"
+         "  --callback-secret S   key of the HMAC-SHA256 signature of job-end callbacks: a job submitted\n"
+         "                        with ?callback_url=http(s)://... gets its final status JSON POSTed there\n"
+         "                        with 'X-Unfold-Signature: sha256=<hex HMAC of the body>' (4 attempts,\n"
+         "                        5 s timeout each, backoff 0.5/1/2 s); without a secret: unsigned\n"
+         "  --sync-max-triangles T  largest model POST /v1/unwrap answers synchronously; larger ones get\n"
+         "                        422 (code too_large): submit them to POST /v1/jobs (default 200000)\n"
          "  --quiet               no per-request log lines on stderr (they are JSON objects, one a line:\n"
          "                        time, level, request_id, method, path, status, duration_ms)\n"
          "  --help, -h            print this text and exit\n"
@@ -220,8 +230,9 @@ std::string usage() {
          "the\n"
          "--flag=value form. Endpoints besides /v1/jobs...: GET /healthz (alive), GET /readyz (503 while\n"
          "loading the data dir, shutting down or with a full queue), GET /metrics (Prometheus text),\n"
-         "GET /v1/jobs (listing: state, limit, offset). Every answer carries X-Request-Id (the client's,\n"
-         "or a generated one).\n";
+         "GET /v1/jobs (listing: state, limit, offset), GET /v1/jobs/{id}/events (status as Server-Sent\n"
+         "Events), GET /v1/jobs/{id}/preview.png (the UV layout), POST /v1/unwrap (small jobs answered\n"
+         "in the request). Every answer carries X-Request-Id (the client's, or a generated one).\n";
 }
 
 int effective_workers(const ServerConfig& config) {

@@ -35,6 +35,11 @@ struct ServerConfig {
   std::filesystem::path tls_key;        //!< --tls-key: PEM private key
   std::string cors_origin;              //!< --cors-origin: the allowed origin; empty = no CORS headers
   std::string redis_url;                //!< --redis: accepted, but refused at startup (not supported yet)
+  //! --callback-secret: HMAC-SHA256 key of the X-Unfold-Signature header on job-end callbacks; empty =
+  //! callbacks are sent unsigned
+  std::string callback_secret;
+  //! --sync-max-triangles: POST /v1/unwrap refuses models that declare more triangles (use /v1/jobs)
+  std::uint64_t sync_max_triangles = 200'000;
   bool log_requests = true;             //!< --quiet turns the per-request JSON log lines off
 };
 

@@ -16,8 +16,11 @@
 #include <utility>
 #include <vector>
 
+#include "callback_sender.h"
 #include "content_hash.h"
 #include "error_mapping.h"
+#include "http_reply.h"
+#include "stream_routes.h"
 #include "proto/documents.h"
 #include "triangle_count.h"
 
@@ -69,15 +72,8 @@ std::optional<Errc> errc_from_name(std::string_view name) {
   return std::nullopt;
 }
 
-void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
-  res.status = status;
-  // Replace invalid UTF-8 (a client can echo any bytes into an error message) instead of throwing.
-  res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), kJson);
-}
-
-void send_error(httplib::Response& res, const ApiError& error) {
-  send_json(res, error.status, error_body(error));
-}
+//! A refusal of a job request: counted and answered; no job.
+std::nullopt_t reject_job(const RouteContext& context, httplib::Response& res, const ApiError& error);
 
 //! A refusal that /metrics counts by its code.
 void reject(const RouteContext& context, httplib::Response& res, const ApiError& error) {
@@ -280,58 +276,24 @@ std::optional<ApiError> check_triangles(const RouteContext& context, std::string
                                                     std::to_string(context.max_triangles));
 }
 
+//! The callback_url query parameter, taken out of the options (it is a server concern, not a core option)
+//! and validated; empty when absent.
+Result<std::string> take_callback_url(std::map<std::string, std::string>& pairs) {
+  const auto it = pairs.find("callback_url");
+  if (it == pairs.end()) return std::string();
+  std::string url = it->second;
+  pairs.erase(it);
+  UNFOLD_RETURN_IF_ERROR(check_callback_url(url));
+  return url;
+}
+
 void post_job(const RouteContext& context, const httplib::Request& req, httplib::Response& res,
               const httplib::ContentReader& reader) {
-  // Refusals before the body is read still drain it (bounded by the payload limit): closing a socket with
-  // unread data resets the connection, and the client would never see the answer.
-  if (!context.api_keys.empty() && !authorized(context, req)) {
-    discard_body(reader);
-    res.set_header("WWW-Authenticate", "Bearer");
-    return reject(context, res, unauthorized_error());
-  }
-  UploadSlot slot(context);
-  if (!slot.admitted()) {
-    discard_body(reader);
-    res.set_header("Retry-After", kRetryAfterSeconds);
-    return reject(context, res,
-                  api_error(ApiErrc::too_many_uploads, "too many uploads in progress; retry later"));
-  }
-  std::string body;
-  if (auto error = read_body(context, reader, res, body)) return reject(context, res, *error);
-  context.state->metrics.add_bytes_in(body.size());
-  if (Status input = check_input(body, req.get_header_value("Content-Type")); !input)
-    return reject(context, res, api_error(input.error()));
-  auto pairs = query_options(req);
-  if (!pairs) return reject(context, res, api_error(pairs.error()));
-  auto options = parse_job_options(*pairs);
-  if (!options) return reject(context, res, api_error(options.error()));
-  if (auto error = check_triangles(context, body)) return reject(context, res, *error);
-
-  const auto* bytes = reinterpret_cast<const std::uint8_t*>(body.data());
-  const nlohmann::json canonical = to_json(*options);
-  const std::string hash = content_hash({bytes, body.size()}, canonical.dump());
-  const std::string key = req.get_header_value("Idempotency-Key");
-  std::lock_guard admission(context.state->admission);
-  if (auto existing = existing_job(context, key, hash)) return send_existing(res, *existing);
-
-  JobStatus initial;
-  initial.id = new_job_id();
-  initial.created_at = std::chrono::system_clock::now();
-  const nlohmann::json request = {{"content_hash", hash}, {"idempotency_key", key}};
-  if (Status stored = context.store.create(initial.id, {bytes, body.size()}, canonical,
-                                           status_document(initial), request);
-      !stored)
-    return send_error(res, api_error(stored.error()));
-  auto submitted =
-      context.queue.submit(initial.id, make_job_work(context, initial.id, *options), initial.created_at);
-  if (!submitted) {
-    context.store.remove(initial.id);
-    res.set_header("Retry-After", kRetryAfterSeconds);
-    return reject(context, res, api_error(ApiErrc::queue_full, "the job queue is full; retry later"));
-  }
-  context.state->idempotency.insert(initial.id, hash, key);
-  res.set_header("Location", "/v1/jobs/" + initial.id);
-  send_json(res, kStatusAccepted, status_document(*submitted));
+  auto admitted = admit_job(context, req, res, reader, {});
+  if (!admitted) return;
+  if (admitted->replayed) return send_existing(res, admitted->status);
+  res.set_header("Location", "/v1/jobs/" + admitted->status.id);
+  send_json(res, kStatusAccepted, status_document(admitted->status));
 }
 
 //! GET /v1/jobs?state=&limit=&offset=: jobs by creation time, a page at a time.
@@ -493,8 +455,8 @@ httplib::Server::HandlerResponse pre_route(const RouteContext& context, const ht
       return httplib::Server::HandlerResponse::Handled;
     }
   }
-  // POST /v1/jobs checks the key itself, once it can drain the body it refuses.
-  const bool checked_later = req.method == "POST" && req.path == "/v1/jobs";
+  // POST /v1/jobs and /v1/unwrap check the key themselves, once it can drain the body it refuses.
+  const bool checked_later = req.method == "POST" && (req.path == "/v1/jobs" || req.path == "/v1/unwrap");
   const bool open_path = req.path == "/healthz" || req.path == "/readyz";
   if (context.api_keys.empty() || open_path || checked_later || authorized(context, req))
     return httplib::Server::HandlerResponse::Unhandled;
@@ -520,7 +482,75 @@ void log_request(const httplib::Request& req, const httplib::Response& res) {
   std::fwrite(text.data(), 1, text.size(), stderr);
 }
 
+std::nullopt_t reject_job(const RouteContext& context, httplib::Response& res, const ApiError& error) {
+  reject(context, res, error);
+  return std::nullopt;
+}
+
 }  // namespace
+
+std::optional<AdmittedJob> admit_job(const RouteContext& context, const httplib::Request& req,
+                                     httplib::Response& res, const httplib::ContentReader& reader,
+                                     const BodyCheck& extra_check) {
+  // Refusals before the body is read still drain it (bounded by the payload limit): closing a socket with
+  // unread data resets the connection, and the client would never see the answer.
+  if (!context.api_keys.empty() && !authorized(context, req)) {
+    discard_body(reader);
+    res.set_header("WWW-Authenticate", "Bearer");
+    return reject_job(context, res, unauthorized_error());
+  }
+  UploadSlot slot(context);
+  if (!slot.admitted()) {
+    discard_body(reader);
+    res.set_header("Retry-After", kRetryAfterSeconds);
+    return reject_job(context, res,
+                  api_error(ApiErrc::too_many_uploads, "too many uploads in progress; retry later"));
+  }
+  std::string body;
+  if (auto error = read_body(context, reader, res, body)) return reject_job(context, res, *error);
+  context.state->metrics.add_bytes_in(body.size());
+  if (Status input = check_input(body, req.get_header_value("Content-Type")); !input)
+    return reject_job(context, res, api_error(input.error()));
+  auto pairs = query_options(req);
+  if (!pairs) return reject_job(context, res, api_error(pairs.error()));
+  auto callback_url = take_callback_url(*pairs);
+  if (!callback_url) return reject_job(context, res, api_error(callback_url.error()));
+  auto options = parse_job_options(*pairs);
+  if (!options) return reject_job(context, res, api_error(options.error()));
+  if (auto error = check_triangles(context, body)) return reject_job(context, res, *error);
+  if (extra_check)
+    if (auto error = extra_check(body)) return reject_job(context, res, *error);
+
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(body.data());
+  const nlohmann::json canonical = to_json(*options);
+  // A callback URL is part of what identifies the request: the same model and options with another URL (or
+  // none) is a job of its own, whose end must reach its own URL.
+  const std::string identity =
+      callback_url->empty() ? canonical.dump() : canonical.dump() + "\ncallback_url=" + *callback_url;
+  const std::string hash = content_hash({bytes, body.size()}, identity);
+  const std::string key = req.get_header_value("Idempotency-Key");
+  std::lock_guard admission(context.state->admission);
+  if (auto existing = existing_job(context, key, hash)) return AdmittedJob{*existing, true};
+
+  JobStatus initial;
+  initial.id = new_job_id();
+  initial.created_at = std::chrono::system_clock::now();
+  nlohmann::json request = {{"content_hash", hash}, {"idempotency_key", key}};
+  if (!callback_url->empty()) request["callback_url"] = *callback_url;
+  if (Status stored = context.store.create(initial.id, {bytes, body.size()}, canonical,
+                                           status_document(initial), request);
+      !stored)
+    return send_error(res, api_error(stored.error())), std::nullopt;
+  auto submitted =
+      context.queue.submit(initial.id, make_job_work(context, initial.id, *options), initial.created_at);
+  if (!submitted) {
+    context.store.remove(initial.id);
+    res.set_header("Retry-After", kRetryAfterSeconds);
+    return reject_job(context, res, api_error(ApiErrc::queue_full, "the job queue is full; retry later"));
+  }
+  context.state->idempotency.insert(initial.id, hash, key);
+  return AdmittedJob{*submitted, false};
+}
 
 Result<JobStatus> status_from_document(const nlohmann::json& document) {
   if (!document.is_object()) return fail(Errc::internal, "status.json is not an object");
@@ -634,6 +664,7 @@ void install_routes(httplib::Server& http, const RouteContext& context) {
              send_json(res, kStatusOk, {{"status", "ok"}});
            }));
   http.Get("/v1/openapi.json", guarded(get_openapi));
+  install_stream_routes(http, context);
 
   // Anything else: 405 on a known path with another method, 404 elsewhere (httplib alone answers 400 for a
   // method that has no handlers at all).
@@ -641,7 +672,8 @@ void install_routes(httplib::Server& http, const RouteContext& context) {
     const std::vector<std::pair<std::regex, const char*>> known = {
         {std::regex("/v1/jobs"), "GET, POST"},
         {std::regex(job), "GET, DELETE"},
-        {std::regex(job + "/(result|metrics)"), "GET"},
+        {std::regex(job + "/(result|metrics|events|preview\\.png)"), "GET"},
+        {std::regex("/v1/unwrap"), "POST"},
         {std::regex("/healthz|/readyz|/metrics|/v1/openapi\\.json"), "GET"},
     };
     for (const auto& [pattern, allow] : known) {

@@ -4,8 +4,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -13,6 +15,8 @@
 
 #include "common/result.h"
 #include "common/run_context.h"
+#include "error_mapping.h"
+#include "job_events.h"
 #include "job_queue.h"
 #include "job_store.h"
 #include "pipeline/pipeline.h"
@@ -20,6 +24,9 @@
 
 namespace httplib {
 class Server;
+class ContentReader;
+struct Request;
+struct Response;
 }
 
 namespace unfold::server {
@@ -39,7 +46,30 @@ struct RouteContext {
   std::string cors_origin;                  //!< non-empty: CORS headers for this origin, OPTIONS 204
   bool log_requests = false;                //!< one JSON line per request on stderr
   std::shared_ptr<ServiceState> state = std::make_shared<ServiceState>();  //!< readiness, counters, index
+  //! status changes, published by the queue's observer: what /events streams and /v1/unwrap waits for
+  std::shared_ptr<JobEvents> events = std::make_shared<JobEvents>();
+  std::chrono::milliseconds heartbeat{5000};  //!< /events: a comment line after this much silence
+  //! /events samples a running job's stage and progress this often (the queue reports only state changes)
+  std::chrono::milliseconds progress_interval{250};
+  std::uint64_t sync_max_triangles = 200'000;  //!< POST /v1/unwrap refuses models that declare more
+  int max_preview_size = 4096;                 //!< largest /preview.png side, in pixels
 };
+
+//! A job request that was admitted: a new job (queued) or, for a repeated request, the job it made before.
+struct AdmittedJob {
+  JobStatus status;
+  bool replayed = false;  //!< an earlier identical request (content hash or Idempotency-Key) made it
+};
+
+//! An extra check of a request body before a job is made (POST /v1/unwrap's triangle limit).
+using BodyCheck = std::function<std::optional<ApiError>(std::string_view body)>;
+
+//! The admission of POST /v1/jobs, shared with POST /v1/unwrap: API key, upload slot, body, input sniffing,
+//! options (plus the server's own `callback_url` query parameter), triangle limits, `extra_check`, then
+//! idempotency, storage and the queue. Answers refusals itself (and returns nullopt).
+std::optional<AdmittedJob> admit_job(const RouteContext& context, const httplib::Request& req,
+                                     httplib::Response& res, const httplib::ContentReader& reader,
+                                     const BodyCheck& extra_check);
 
 //! The status document of proto/schemas/job_status.schema.json (also what status.json holds).
 nlohmann::json status_document(const JobStatus& status);

@@ -9,6 +9,17 @@ namespace {
 
 //! Idle keep-alive connections hold a listener thread; keep them short so that stop() is prompt.
 constexpr time_t kKeepAliveSeconds = 2;
+//! Listener threads: event streams and synchronous unwraps each hold one for as long as they last.
+constexpr std::size_t kListenerThreads = 32;
+
+//! Hands a finished job's status to its callback URL, when its request named one (request.json).
+void send_callback(const JobStore& store, CallbackSender& callbacks, const JobStatus& status,
+                   const nlohmann::json& document) {
+  auto request = store.read_request(status.id);
+  if (!request || !request->is_object()) return;
+  const std::string url = request->value("callback_url", "");
+  if (!url.empty()) callbacks.send(url, status.id, document.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
 
 bool expired(const JobStatus& status, long long ttl_s, JobStatus::Time now) {
   if (ttl_s <= 0 || !is_finished(status.state)) return false;
@@ -47,8 +58,16 @@ Server::Server(const ServerConfig& config, JobStore store, JobRunner runner)
   const JobStore* persisted = &store_;
   JobQueue::Options options{effective_workers(config_), config_.queue_size,
                             std::chrono::seconds(config_.job_timeout_s)};
-  queue_ = std::make_unique<JobQueue>(options, [persisted](const JobStatus& status) {
-    (void)persisted->write_status(status.id, status_document(status));
+  CallbackOptions callback_options;
+  callback_options.secret = config_.callback_secret;
+  callbacks_ = std::make_unique<CallbackSender>(callback_options);
+  CallbackSender* callbacks = callbacks_.get();
+  std::shared_ptr<JobEvents> events = events_;
+  queue_ = std::make_unique<JobQueue>(options, [persisted, callbacks, events](const JobStatus& status) {
+    const nlohmann::json document = status_document(status);
+    (void)persisted->write_status(status.id, document);
+    events->publish(status);
+    if (is_finished(status.state)) send_callback(*persisted, *callbacks, status, document);
   });
   routes_ = std::make_unique<RouteContext>(
       RouteContext{*queue_, store_, std::move(runner), config_.max_body_bytes});
@@ -57,6 +76,8 @@ Server::Server(const ServerConfig& config, JobStore store, JobRunner runner)
   routes_->api_keys = config_.api_keys;
   routes_->cors_origin = config_.cors_origin;
   routes_->log_requests = config_.log_requests;
+  routes_->events = events_;
+  routes_->sync_max_triangles = config_.sync_max_triangles;
 }
 
 Status Server::make_listener() {
@@ -72,6 +93,7 @@ Status Server::make_listener() {
   }
   http_->set_payload_max_length(config_.max_body_bytes);
   http_->set_keep_alive_timeout(kKeepAliveSeconds);
+  http_->new_task_queue = [] { return new httplib::ThreadPool(kListenerThreads); };
   install_routes(*http_, *routes_);
   return {};
 }
@@ -164,6 +186,7 @@ bool Server::run() { return http_ && http_->listen_after_bind(); }
 
 void Server::stop() {
   begin_shutdown();
+  events_->close();  // event streams and synchronous unwraps end, freeing their listener threads
   if (http_) http_->stop();
 }
 
@@ -178,6 +201,7 @@ void Server::shutdown() {
   sweeper_wake_.notify_all();
   if (sweeper_.joinable()) sweeper_.join();
   queue_->drain(std::chrono::seconds(config_.shutdown_grace_s));
+  callbacks_->stop(std::chrono::seconds(2));  // callbacks of the last jobs still go out
 }
 
 }  // namespace unfold::server

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <thread>
 
+#include "callback_sender.h"
 #include "config.h"
 #include "job_queue.h"
 #include "job_store.h"
@@ -55,6 +56,9 @@ class Server {
   ServerConfig config_;
   JobStore store_;
   bool tls_ = false;
+  std::shared_ptr<JobEvents> events_ = std::make_shared<JobEvents>();
+  //! before queue_: the queue's observer hands finished jobs to it, so it must outlive the workers
+  std::unique_ptr<CallbackSender> callbacks_;
   std::unique_ptr<JobQueue> queue_;
   std::unique_ptr<RouteContext> routes_;
   std::unique_ptr<httplib::Server> http_;
