@@ -15,7 +15,8 @@ function(unfold_add_test name)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir core/common core/mesh core/io core/segment core/param core/pack core/metrics core/pipeline server client)
+foreach(dir core/common core/mesh core/io core/segment core/param core/pack core/metrics core/pipeline core/preview server
+    client)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
