@@ -1,5 +1,6 @@
 # Server tests: unit tests of each server file, routes over HTTP with a fake job runner (in-process), and
 # the real unfold-server binary on the corpus. The schema validator is a library of its own.
+find_package(OpenSSL REQUIRED)  # the callback test recomputes HMAC signatures
 add_library(unfold_json_schema STATIC ${CMAKE_CURRENT_SOURCE_DIR}/../support/json_schema.cpp)
 target_include_directories(unfold_json_schema PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(unfold_json_schema PUBLIC unfold::proto nlohmann_json::nlohmann_json PRIVATE unfold_warnings)
@@ -13,7 +14,9 @@ unfold_add_test(unfold_server_test
   routes_test.cpp
   server_binary_test.cpp
   operations_test.cpp
-  durability_binary_test.cpp)
-target_link_libraries(unfold_server_test PRIVATE unfold::server unfold_json_schema PkgConfig::HTTPLIB)
+  durability_binary_test.cpp
+  stream_routes_test.cpp)
+target_link_libraries(unfold_server_test PRIVATE unfold::server unfold_json_schema PkgConfig::HTTPLIB OpenSSL::Crypto)
+target_include_directories(unfold_server_test SYSTEM PRIVATE ${STB_INCLUDE_DIR})
 target_compile_definitions(unfold_server_test PRIVATE UNFOLD_SERVER_BINARY="$<TARGET_FILE:unfold-server>")
 add_dependencies(unfold_server_test unfold-server)
