@@ -15,7 +15,7 @@ constexpr std::string_view kValueFlags[] = {
     "--max-body-mb", "--queue-size",   "--max-triangles",    "--job-timeout-s",
     "--max-uploads", "--result-ttl-s", "--shutdown-grace-s", "--api-keys-file",
     "--tls-cert",    "--tls-key",      "--cors-origin",      "--redis",
-    "--callback-secret", "--sync-max-triangles"};
+    "--callback-secret", "--sync-max-triangles", "--events-heartbeat-s"};
 
 Result<long long> parse_integer(std::string_view flag, std::string_view text, long long lo, long long hi) {
   long long value = 0;
@@ -73,6 +73,7 @@ Status apply_flag(ServerConfig& config, std::string_view flag, std::string_view 
   if (flag == "--tls-key") return set_path(config.tls_key, flag, value);
   if (flag == "--cors-origin") return set_text(config.cors_origin, flag, value);
   if (flag == "--redis") return set_text(config.redis_url, flag, value);
+  if (flag == "--events-heartbeat-s") return set_integer(config.events_heartbeat_s, flag, value, 1, 3600);
   if (flag == "--callback-secret") return set_text(config.callback_secret, flag, value);
   if (flag == "--sync-max-triangles")
     return set_integer(config.sync_max_triangles, flag, value, 1, 1LL << 40);
@@ -218,6 +219,8 @@ std::string usage() {
          "                        with ?callback_url=http(s)://... gets its final status JSON POSTed there\n"
          "                        with 'X-Unfold-Signature: sha256=<hex HMAC of the body>' (4 attempts,\n"
          "                        5 s timeout each, backoff 0.5/1/2 s); without a secret: unsigned\n"
+         "  --events-heartbeat-s S  GET /v1/jobs/{id}/events sends a ': heartbeat' comment after S seconds\n"
+         "                        without an event, so that proxies keep the stream open (default 5)\n"
          "  --sync-max-triangles T  largest model POST /v1/unwrap answers synchronously; larger ones get\n"
          "                        422 (code too_large): submit them to POST /v1/jobs (default 200000)\n"
          "  --quiet               no per-request log lines on stderr (they are JSON objects, one a line:\n"

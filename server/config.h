@@ -38,6 +38,7 @@ struct ServerConfig {
   //! --callback-secret: HMAC-SHA256 key of the X-Unfold-Signature header on job-end callbacks; empty =
   //! callbacks are sent unsigned
   std::string callback_secret;
+  int events_heartbeat_s = 5;  //!< --events-heartbeat-s: /events sends a comment after this much silence
   //! --sync-max-triangles: POST /v1/unwrap refuses models that declare more triangles (use /v1/jobs)
   std::uint64_t sync_max_triangles = 200'000;
   bool log_requests = true;             //!< --quiet turns the per-request JSON log lines off

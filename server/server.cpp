@@ -78,6 +78,7 @@ Server::Server(const ServerConfig& config, JobStore store, JobRunner runner)
   routes_->log_requests = config_.log_requests;
   routes_->events = events_;
   routes_->sync_max_triangles = config_.sync_max_triangles;
+  routes_->heartbeat = std::chrono::seconds(config_.events_heartbeat_s);
 }
 
 Status Server::make_listener() {
