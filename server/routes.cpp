@@ -445,7 +445,7 @@ httplib::Server::HandlerResponse pre_route(const RouteContext& context, const ht
   if (!context.cors_origin.empty()) {
     res.set_header("Access-Control-Allow-Origin", context.cors_origin);
     res.set_header("Vary", "Origin");
-    res.set_header("Access-Control-Expose-Headers", "Location, Retry-After, X-Request-Id");
+    res.set_header("Access-Control-Expose-Headers", "Link, Location, Retry-After, X-Request-Id");
     if (req.method == "OPTIONS") {
       res.set_header("Access-Control-Allow-Methods", "GET, POST, DELETE, OPTIONS");
       res.set_header("Access-Control-Allow-Headers",
