@@ -1,6 +1,7 @@
 #include "server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 
@@ -9,6 +10,10 @@ namespace {
 
 //! Idle keep-alive connections hold a listener thread; keep them short so that stop() is prompt.
 constexpr time_t kKeepAliveSeconds = 2;
+//! Pending connections the kernel queues for accept(): httplib listens with a backlog of 5, which drops
+//! connections (clients see resets after a SYN retry) when dozens of clients connect at once.
+constexpr int kListenBacklog = 1024;
+
 //! Listener threads: event streams and synchronous unwraps each hold one for as long as they last.
 constexpr std::size_t kListenerThreads = 32;
 
@@ -92,6 +97,10 @@ Status Server::make_listener() {
   } else {
     http_ = std::make_unique<httplib::Server>();
   }
+  http_->set_socket_options([this](socket_t sock) {
+    httplib::default_socket_options(sock);
+    listen_fd_ = sock;
+  });
   http_->set_payload_max_length(config_.max_body_bytes);
   http_->set_keep_alive_timeout(kKeepAliveSeconds);
   http_->new_task_queue = [] { return new httplib::ThreadPool(kListenerThreads); };
@@ -180,6 +189,7 @@ Result<int> Server::bind() {
   } else if (!http_->bind_to_port(config_.host, port)) {
     return fail(Errc::internal, "cannot bind " + config_.host + ":" + std::to_string(port));
   }
+  if (listen_fd_ >= 0) ::listen(listen_fd_, kListenBacklog);  // listen() again only resizes the queue
   return port;
 }
 

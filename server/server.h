@@ -62,6 +62,7 @@ class Server {
   std::unique_ptr<JobQueue> queue_;
   std::unique_ptr<RouteContext> routes_;
   std::unique_ptr<httplib::Server> http_;
+  int listen_fd_ = -1;  //!< the listening socket, once created (its backlog is raised after bind)
   std::mutex sweeper_mutex_;
   std::condition_variable sweeper_wake_;
   bool sweeper_stop_ = false;

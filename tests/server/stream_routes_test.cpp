@@ -220,6 +220,24 @@ TEST(JobEventsRoute, UnknownJobsAre404AndApiKeysApply) {
   EXPECT_EQ(reader.events().back().value("state", ""), "succeeded");
 }
 
+TEST(JobEventsRoute, StreamsEndWhenTheServerStops) {
+  TempDir dir;
+  FakeRunner fake;
+  fake.block = true;
+  ServerConfig config = config_in(dir);
+  config.shutdown_grace_s = 0;  // the blocked job is interrupted at once
+  auto server = std::make_unique<InProcessServer>(config, fake.runner());
+  const std::string id = post_job(*server, fake_glb());
+  auto reader = std::make_unique<EventReader>(*server, id);
+  ASSERT_TRUE(eventually([&] { return reader->text().find("\"running\"") != std::string::npos; }));
+  const auto start = std::chrono::steady_clock::now();
+  server.reset();  // stop() closes the broadcaster; the drain interrupts the blocked job
+  reader->join();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  EXPECT_TRUE(reader->ended());
+  fake.release();
+}
+
 // ------------------------------------------------------------------------------------------- callbacks
 
 std::string hmac_sha256_hex(const std::string& key, const std::string& body) {
