@@ -26,7 +26,7 @@ UrlParts split_url(std::string_view url) {
   UrlParts parts;
   parts.origin = std::string(url.substr(0, path_start));
   parts.path = path_start == std::string_view::npos ? "/" : std::string(url.substr(path_start));
-  if (parts.path.front() != '/') parts.path.insert(0, "/");
+  if (parts.path.front() != '/') parts.path = "/" + parts.path;
   if (const auto hash = parts.path.find('#'); hash != std::string::npos) parts.path.resize(hash);
   return parts;
 }
