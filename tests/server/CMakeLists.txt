@@ -23,11 +23,12 @@ target_compile_definitions(unfold_server_test PRIVATE UNFOLD_SERVER_BINARY="$<TA
 add_dependencies(unfold_server_test unfold-server)
 
 # The load test: the real binary under 64 concurrent clients for 60 s. Its own executable, labelled `load`
-# (ctest -LE load skips it, -L load runs it alone); UNFOLD_LOAD_SECONDS shortens it.
+# (ctest -LE load skips it, -L load runs it alone); it runs serially, so that it neither slows nor is slowed by
+# other tests; UNFOLD_LOAD_SECONDS shortens it.
 add_executable(unfold_server_load_test load_test.cpp)
 target_link_libraries(unfold_server_load_test PRIVATE unfold_test_support unfold_warnings PkgConfig::HTTPLIB
   nlohmann_json::nlohmann_json)
 target_compile_definitions(unfold_server_load_test PRIVATE UNFOLD_SERVER_BINARY="$<TARGET_FILE:unfold-server>")
 add_dependencies(unfold_server_load_test unfold-server)
 gtest_discover_tests(unfold_server_load_test DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS load TIMEOUT 300)
+  PROPERTIES LABELS load TIMEOUT 300 RUN_SERIAL TRUE)

@@ -145,7 +145,6 @@ TEST(ServerLoad, SixtyFourClientsForAMinute) {
     testing_support::LocalServer server(UNFOLD_SERVER_BINARY, dir.string(),
                                         {"--workers", "2", "--queue-size", "16", "--max-uploads", "64", "--quiet"});
     ASSERT_TRUE(server.started());
-    std::printf("load: server up\n");
     const int pid = find_pid(dir.string());
     ASSERT_GT(pid, 0) << "cannot find the server process";
 
