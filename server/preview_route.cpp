@@ -1,5 +1,5 @@
 // GET /v1/jobs/{id}/preview.png: the finished job's UV layout as a PNG, drawn at its atlas resolution (or at
-// ?size=, capped by RouteContext::max_preview_size).
+// ?size=, capped by RouteContext::max_preview_size); every primitive overlaid, or only ?primitive=N.
 #include <charconv>
 #include <string>
 
@@ -28,18 +28,37 @@ Result<int> preview_size(const httplib::Request& req, const nlohmann::json& opti
   return std::min(size, cap);
 }
 
-//! The stored uv_set option: its index, or -1 for "auto".
-int stored_uv_set(const nlohmann::json& options) {
-  if (!options.is_object()) return -1;
-  const auto it = options.find("uv_set");
-  return it != options.end() && it->is_number_integer() ? it->get<int>() : -1;
+//! What to draw: the UV set each primitive got (metrics.json records it; else the stored uv_set option, or
+//! the highest set for "auto"), and ?primitive= (default all).
+Result<PreviewLayoutOptions> layout_options(const httplib::Request& req, const nlohmann::json& options,
+                                            const nlohmann::json& metrics) {
+  PreviewLayoutOptions out;
+  int fallback = -1;
+  if (options.is_object())
+    if (const auto it = options.find("uv_set"); it != options.end() && it->is_number_integer())
+      fallback = it->get<int>();
+  if (metrics.is_object())
+    if (const auto it = metrics.find("primitives"); it != metrics.end() && it->is_array())
+      for (const auto& primitive : *it)
+        out.uv_sets.push_back(primitive.is_object() && primitive.contains("uv_set") &&
+                                      primitive["uv_set"].is_number_integer()
+                                  ? primitive["uv_set"].get<int>()
+                                  : fallback);
+  if (out.uv_sets.empty() && fallback >= 0) out.uv_sets.assign(1, fallback);
+  if (req.has_param("primitive")) {
+    const std::string text = req.get_param_value("primitive");
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out.primitive);
+    if (ec != std::errc() || end != text.data() + text.size() || out.primitive < 0)
+      return fail(Errc::invalid_argument, "primitive must be a non-negative integer", "/primitive");
+  }
+  return out;
 }
 
-Result<std::vector<std::uint8_t>> render(const std::string& bytes, int uv_set, int size) {
+Result<std::vector<std::uint8_t>> render(const std::string& bytes, const PreviewLayoutOptions& what, int size) {
   const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
   auto scene = read_scene({data, bytes.size()}, ReadOptions{});
   if (!scene) return std::unexpected(scene.error());
-  auto layout = preview_layout(*scene, uv_set);
+  auto layout = preview_layout(*scene, what);
   if (!layout) return std::unexpected(layout.error());
   PreviewOptions options;
   options.size = size;
@@ -59,7 +78,11 @@ void get_preview(const RouteContext& context, const httplib::Request& req, httpl
   if (!size) return send_error(res, api_error(size.error()));
   auto result = context.store.read_result(status->id);
   if (!result) return send_error(res, api_error(result.error()));
-  auto png = render(result->bytes, stored_uv_set(stored), *size);
+  const auto metrics = context.store.read_metrics(status->id);
+  const auto what = layout_options(req, stored, metrics ? *metrics : nlohmann::json());
+  if (!what) return send_error(res, api_error(what.error()));
+  auto png = render(result->bytes, *what, *size);
+  if (!png && png.error().code == Errc::invalid_argument) return send_error(res, api_error(png.error()));
   if (!png) {
     // The result is ours, so a failure to read it back is the server's.
     const Error error{Errc::internal, "cannot draw the preview: " + png.error().message, {}};

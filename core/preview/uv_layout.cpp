@@ -85,11 +85,16 @@ PreviewLayout preview_layout_from_corners(const TriangleMesh& mesh, std::vector<
   return layout;
 }
 
-Result<PreviewLayout> preview_layout(const Scene& scene, int uv_set) {
+Result<PreviewLayout> preview_layout(const Scene& scene, const PreviewLayoutOptions& options) {
   if (!scene.document || scene.document->primitives.size() != scene.primitives.size())
     return fail(Errc::internal, "the scene has no document to read UVs from");
+  if (options.primitive >= static_cast<int>(scene.primitives.size()))
+    return fail(Errc::invalid_argument, "there is no primitive " + std::to_string(options.primitive) +
+                                            " (the model has " + std::to_string(scene.primitives.size()) + ")");
   PreviewLayout layout;
   for (std::size_t p = 0; p < scene.primitives.size(); ++p) {
+    if (options.primitive >= 0 && static_cast<std::size_t>(options.primitive) != p) continue;
+    const int uv_set = p < options.uv_sets.size() ? options.uv_sets[p] : -1;
     const TriangleMesh& mesh = scene.primitives[p].mesh_data;
     const AttributeData* uv = find_uv_set(scene.document->primitives[p], uv_set);
     const std::string where = "primitive " + std::to_string(p);

@@ -22,10 +22,16 @@ struct PreviewLayout {
 //! same UVs on both sides. Precondition: corner_uv.size() == 3 * mesh.triangles.size().
 PreviewLayout preview_layout_from_corners(const TriangleMesh& mesh, std::vector<Eigen::Vector2d> corner_uv);
 
-//! The layout of every triangle primitive's TEXCOORD_<uv_set> (uv_set < 0: each primitive's highest-numbered
-//! set, which is the one an "auto" job wrote unless the input's sets had gaps). The writer splits vertices at
-//! seams, so triangles sharing a vertex are in one chart; primitives never share charts. Errors:
-//! unprocessable when a primitive lacks the set or its count does not match its vertices.
-Result<PreviewLayout> preview_layout(const Scene& scene, int uv_set);
+struct PreviewLayoutOptions {
+  //! per primitive (Scene::primitives order), the TEXCOORD_n to draw; a missing entry or -1: that
+  //! primitive's highest-numbered set (the one an "auto" job wrote, unless the input's sets had gaps)
+  std::vector<int> uv_sets;
+  int primitive = -1;  //!< draw only this primitive (an index into Scene::primitives); -1: all, overlaid
+};
+
+//! The layout of the scene's triangle primitives. The writer splits vertices at seams, so triangles sharing
+//! a vertex are in one chart; primitives never share charts. Errors: invalid_argument for a primitive index
+//! out of range; unprocessable when a primitive lacks its set or the set's count differs from its vertices.
+Result<PreviewLayout> preview_layout(const Scene& scene, const PreviewLayoutOptions& options);
 
 }  // namespace unfold

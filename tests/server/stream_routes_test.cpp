@@ -533,6 +533,14 @@ TEST(PreviewRoute, DrawsTheRealResultAtTheAtlasResolution) {
   expect_error(server.client().Get(("/v1/jobs/" + id + "/preview.png?size=8").c_str()), 400, "invalid_argument");
   expect_error(server.client().Get(("/v1/jobs/" + id + "/preview.png?size=big").c_str()), 400,
                "invalid_argument");
+  // One primitive: ?primitive=0 draws the same picture; there is no primitive 1.
+  auto first = server.client().Get(("/v1/jobs/" + id + "/preview.png?size=64&primitive=0").c_str());
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->body, small->body);
+  expect_error(server.client().Get(("/v1/jobs/" + id + "/preview.png?primitive=1").c_str()), 400,
+               "invalid_argument");
+  expect_error(server.client().Get(("/v1/jobs/" + id + "/preview.png?primitive=-1").c_str()), 400,
+               "invalid_argument");
 }
 
 TEST(PreviewRoute, IsAConflictUntilTheJobSucceeds) {

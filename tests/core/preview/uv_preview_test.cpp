@@ -165,14 +165,19 @@ TEST(PreviewLayout, ReadsTheUvSetOfARealFile) {
   const auto bytes = corpus::read("synthetic/plane_with_uvs.glb");
   auto scene = read_scene(bytes, ReadOptions{});
   ASSERT_TRUE(scene) << scene.error().message;
-  auto layout = preview_layout(*scene, 0);
+  auto layout = preview_layout(*scene, PreviewLayoutOptions{{0}, -1});
   ASSERT_TRUE(layout) << layout.error().message;
   std::size_t triangles = 0;
   for (const ScenePrimitive& p : scene->primitives) triangles += p.mesh_data.triangles.size();
   EXPECT_EQ(layout->chart.size(), triangles);
   EXPECT_EQ(layout->corner_uv.size(), 3 * triangles);
   EXPECT_GE(layout->charts, 1u);
-  EXPECT_FALSE(preview_layout(*scene, 5));  // no TEXCOORD_5
+  EXPECT_EQ(preview_layout(*scene, PreviewLayoutOptions{{5}, -1}).error().code, Errc::unprocessable);  // no TEXCOORD_5
+  const int count = static_cast<int>(scene->primitives.size());
+  EXPECT_EQ(preview_layout(*scene, PreviewLayoutOptions{{}, count}).error().code, Errc::invalid_argument);
+  auto first = preview_layout(*scene, PreviewLayoutOptions{{}, 0});  // the highest set of primitive 0 only
+  ASSERT_TRUE(first) << first.error().message;
+  EXPECT_EQ(first->chart.size(), scene->primitives[0].mesh_data.triangles.size());
   // The picture of it has painted pixels.
   RunContext run;
   auto image = draw_uv_preview(*layout, PreviewOptions{64}, run);
