@@ -159,7 +159,8 @@ void CallbackSender::loop() {
     idle_.notify_all();
     ++(ok ? delivered_ : abandoned_);
     if (!ok)
-      std::fprintf(stderr, "{\"level\":\"warn\",\"message\":\"callback for job %s abandoned after %d attempts\"}\n",
+      std::fprintf(stderr,
+                   "{\"level\":\"warn\",\"message\":\"callback for job %s abandoned after %d attempts\"}\n",
                    delivery.job_id.c_str(), options_.attempts);
   }
 }

@@ -24,10 +24,10 @@ Status check_callback_url(std::string_view url);
 std::string callback_signature(std::string_view secret, std::string_view body);
 
 struct CallbackOptions {
-  std::string secret;                             //!< HMAC key; empty: no X-Unfold-Signature header
-  std::chrono::milliseconds timeout{5000};        //!< connect and read timeout of one attempt
-  int attempts = 4;                               //!< tries per delivery (the first plus retries)
-  std::chrono::milliseconds first_backoff{500};   //!< wait before the first retry; doubled each retry
+  std::string secret;                            //!< HMAC key; empty: no X-Unfold-Signature header
+  std::chrono::milliseconds timeout{5000};       //!< connect and read timeout of one attempt
+  int attempts = 4;                              //!< tries per delivery (the first plus retries)
+  std::chrono::milliseconds first_backoff{500};  //!< wait before the first retry; doubled each retry
 };
 
 class CallbackSender {

@@ -12,7 +12,7 @@ namespace {
 //! What one stream has sent so far; the chunked provider is called again and again on one thread.
 struct StreamState {
   std::string id;
-  nlohmann::json last;      //!< the status document sent last (null before the first)
+  nlohmann::json last;  //!< the status document sent last (null before the first)
   std::chrono::steady_clock::time_point last_write;
 };
 
@@ -41,7 +41,8 @@ bool stream_step(const RouteContext& context, StreamState& state, httplib::DataS
     return true;
   }
   const auto now = std::chrono::steady_clock::now();
-  auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(state.last_write + context.heartbeat - now);
+  auto wait =
+      std::chrono::duration_cast<std::chrono::milliseconds>(state.last_write + context.heartbeat - now);
   if (status->state == JobState::running) wait = std::min(wait, context.progress_interval);
   if (wait.count() > 0) context.events->wait(sequence, wait);
   if (std::chrono::steady_clock::now() >= state.last_write + context.heartbeat)

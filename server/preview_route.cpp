@@ -54,7 +54,8 @@ Result<PreviewLayoutOptions> layout_options(const httplib::Request& req, const n
   return out;
 }
 
-Result<std::vector<std::uint8_t>> render(const std::string& bytes, const PreviewLayoutOptions& what, int size) {
+Result<std::vector<std::uint8_t>> render(const std::string& bytes, const PreviewLayoutOptions& what,
+                                         int size) {
   const auto* data = reinterpret_cast<const std::uint8_t*>(bytes.data());
   auto scene = read_scene({data, bytes.size()}, ReadOptions{});
   if (!scene) return std::unexpected(scene.error());

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <array>
-#include <map>
 #include <cstdlib>
+#include <map>
 #include <numeric>
 #include <string>
 #include <tuple>
@@ -90,7 +90,8 @@ Result<PreviewLayout> preview_layout(const Scene& scene, const PreviewLayoutOpti
     return fail(Errc::internal, "the scene has no document to read UVs from");
   if (options.primitive >= static_cast<int>(scene.primitives.size()))
     return fail(Errc::invalid_argument, "there is no primitive " + std::to_string(options.primitive) +
-                                            " (the model has " + std::to_string(scene.primitives.size()) + ")");
+                                            " (the model has " + std::to_string(scene.primitives.size()) +
+                                            ")");
   PreviewLayout layout;
   for (std::size_t p = 0; p < scene.primitives.size(); ++p) {
     if (options.primitive >= 0 && static_cast<std::size_t>(options.primitive) != p) continue;

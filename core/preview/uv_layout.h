@@ -13,9 +13,10 @@
 namespace unfold {
 
 struct PreviewLayout {
-  std::vector<Eigen::Vector2d> corner_uv;  //!< 3 per triangle, in corner order; glTF UV space ((0,0) top left)
-  std::vector<std::uint32_t> chart;        //!< per triangle, numbered 0.. in order of first appearance
-  std::uint32_t charts = 0;                //!< number of distinct charts
+  std::vector<Eigen::Vector2d>
+      corner_uv;                     //!< 3 per triangle, in corner order; glTF UV space ((0,0) top left)
+  std::vector<std::uint32_t> chart;  //!< per triangle, numbered 0.. in order of first appearance
+  std::uint32_t charts = 0;          //!< number of distinct charts
 };
 
 //! Charts from connectivity: triangles are in one chart when they share an edge whose two vertices have the

@@ -16,12 +16,18 @@ Rgba from_hsv(double h, double s, double v) {
   const double hp = h * 6.0;
   const double x = c * (1.0 - std::abs(std::fmod(hp, 2.0) - 1.0));
   double r = 0, g = 0, b = 0;
-  if (hp < 1) r = c, g = x;
-  else if (hp < 2) r = x, g = c;
-  else if (hp < 3) g = c, b = x;
-  else if (hp < 4) g = x, b = c;
-  else if (hp < 5) r = x, b = c;
-  else r = c, b = x;
+  if (hp < 1)
+    r = c, g = x;
+  else if (hp < 2)
+    r = x, g = c;
+  else if (hp < 3)
+    g = c, b = x;
+  else if (hp < 4)
+    g = x, b = c;
+  else if (hp < 5)
+    r = x, b = c;
+  else
+    r = c, b = x;
   const double m = v - c;
   const auto byte = [m](double value) { return static_cast<std::uint8_t>(std::lround((value + m) * 255.0)); };
   return Rgba{byte(r), byte(g), byte(b), 255};

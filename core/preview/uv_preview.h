@@ -26,9 +26,9 @@ struct Image {
 };
 
 struct PreviewOptions {
-  int size = 1024;                     //!< width and height in pixels, the [0,1]^2 UV square; 1..16384
-  Rgba background{18, 18, 24, 255};    //!< outside every chart
-  Rgba outline{245, 245, 245, 255};    //!< chart boundaries; alpha 0: no outlines
+  int size = 1024;                   //!< width and height in pixels, the [0,1]^2 UV square; 1..16384
+  Rgba background{18, 18, 24, 255};  //!< outside every chart
+  Rgba outline{245, 245, 245, 255};  //!< chart boundaries; alpha 0: no outlines
 };
 
 //! A chart's fill colour: hues spread by the golden ratio, never close to the background or the outline.

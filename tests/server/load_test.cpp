@@ -11,12 +11,11 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "support/server_process.h"
 #include "tiny_gltf.h"
@@ -128,8 +127,10 @@ void client_loop(int port, int index, Clock::time_point stop, Tally& tally) {
     const json status = json::parse(res->body, nullptr, false);
     const std::string id = status.is_object() ? status.value("id", "") : "";
     const std::string state = wait_for_job(client, id, tally);
-    if (state == "succeeded") ++tally.succeeded;
-    else if (!state.empty()) ++tally.failed_jobs;
+    if (state == "succeeded")
+      ++tally.succeeded;
+    else if (!state.empty())
+      ++tally.failed_jobs;
   }
 }
 
@@ -142,8 +143,9 @@ TEST(ServerLoad, SixtyFourClientsForAMinute) {
   std::filesystem::create_directories(dir);
   {
     // A small queue, so that the deliberate 503 path (queue_full, with Retry-After) is exercised too.
-    testing_support::LocalServer server(UNFOLD_SERVER_BINARY, dir.string(),
-                                        {"--workers", "2", "--queue-size", "16", "--max-uploads", "64", "--quiet"});
+    testing_support::LocalServer server(
+        UNFOLD_SERVER_BINARY, dir.string(),
+        {"--workers", "2", "--queue-size", "16", "--max-uploads", "64", "--quiet"});
     ASSERT_TRUE(server.started());
     const int pid = find_pid(dir.string());
     ASSERT_GT(pid, 0) << "cannot find the server process";
@@ -165,16 +167,18 @@ TEST(ServerLoad, SixtyFourClientsForAMinute) {
     const auto measured = std::chrono::duration<double>(Clock::now() - start - warmup).count();
     const std::int64_t rss_end = rss_kib(pid);
 
-    std::printf("load: %d clients, %.1f s: %ld jobs accepted, %ld succeeded, %ld failed, %ld errors, "
-                "%ld deliberate 503s retried\n",
-                kClients, elapsed, tally.accepted.load(), tally.succeeded.load(), tally.failed_jobs.load(),
-                tally.errors.load(), tally.retried_503.load());
+    std::printf(
+        "load: %d clients, %.1f s: %ld jobs accepted, %ld succeeded, %ld failed, %ld errors, "
+        "%ld deliberate 503s retried\n",
+        kClients, elapsed, tally.accepted.load(), tally.succeeded.load(), tally.failed_jobs.load(),
+        tally.errors.load(), tally.retried_503.load());
     std::printf("load: %.1f jobs/s overall, %.1f jobs/s after the warm-up\n", tally.succeeded / elapsed,
                 (tally.succeeded - succeeded_at_warmup) / measured);
-    std::printf("load: server VmRSS %lld KiB after %lld s warm-up, %lld KiB at the end (%+lld KiB; margin %lld)\n",
-                static_cast<long long>(rss_start), static_cast<long long>(warmup.count()),
-                static_cast<long long>(rss_end), static_cast<long long>(rss_end - rss_start),
-                static_cast<long long>(kRssMarginKib));
+    std::printf(
+        "load: server VmRSS %lld KiB after %lld s warm-up, %lld KiB at the end (%+lld KiB; margin %lld)\n",
+        static_cast<long long>(rss_start), static_cast<long long>(warmup.count()),
+        static_cast<long long>(rss_end), static_cast<long long>(rss_end - rss_start),
+        static_cast<long long>(kRssMarginKib));
 
     EXPECT_EQ(tally.errors.load(), 0) << ::testing::PrintToString(tally.first_errors);
     EXPECT_GT(tally.accepted.load(), kClients) << "the load test did not get going";
@@ -184,11 +188,13 @@ TEST(ServerLoad, SixtyFourClientsForAMinute) {
     EXPECT_LE(rss_end, rss_start + kRssMarginKib);
     const auto stopping = Clock::now();
     EXPECT_EQ(server.process().stop(), 0) << "SIGTERM after the load stops the server cleanly";
-    std::printf("load: the server stopped in %.1f s\n", std::chrono::duration<double>(Clock::now() - stopping).count());
+    std::printf("load: the server stopped in %.1f s\n",
+                std::chrono::duration<double>(Clock::now() - stopping).count());
   }
   const auto cleaning = Clock::now();
   std::filesystem::remove_all(dir);
-  std::printf("load: data dir removed in %.1f s\n", std::chrono::duration<double>(Clock::now() - cleaning).count());
+  std::printf("load: data dir removed in %.1f s\n",
+              std::chrono::duration<double>(Clock::now() - cleaning).count());
 }
 
 }  // namespace

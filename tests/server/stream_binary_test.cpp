@@ -128,8 +128,8 @@ TEST_F(StreamBinaryTest, SignedCallbackFromTheBinary) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
   const std::string key = "binary-secret";
-  HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()), reinterpret_cast<const unsigned char*>(body.data()),
-       body.size(), digest, &length);
+  HMAC(EVP_sha256(), key.data(), static_cast<int>(key.size()),
+       reinterpret_cast<const unsigned char*>(body.data()), body.size(), digest, &length);
   std::string expected = "sha256=";
   char hex[3];
   for (unsigned int i = 0; i < length; ++i) {

@@ -47,9 +47,10 @@ TEST(CallbackUrl, AcceptsHttpAndHttpsOnly) {
   for (const char* good : {"http://127.0.0.1:8080/hook", "https://example.com", "HTTPS://Example.com/a?b=c#d",
                            "http://[::1]:9000/x", "http://host.example:1/"})
     EXPECT_TRUE(check_callback_url(good)) << good;
-  for (const char* bad : {"", "ftp://example.com/", "example.com/hook", "http://", "https:///path",
-                          "http://:80/", "http://a b/", "http://host:0/", "http://host:65536/", "http://host:8x/",
-                          "http://user:pw@host/", "http://[::1/", "javascript:alert(1)", "http://h\x01/"}) {
+  for (const char* bad :
+       {"", "ftp://example.com/", "example.com/hook", "http://", "https:///path", "http://:80/",
+        "http://a b/", "http://host:0/", "http://host:65536/", "http://host:8x/", "http://user:pw@host/",
+        "http://[::1/", "javascript:alert(1)", "http://h\x01/"}) {
     const auto checked = check_callback_url(bad);
     ASSERT_FALSE(checked) << bad;
     EXPECT_EQ(checked.error().code, Errc::invalid_argument);
@@ -100,9 +101,9 @@ TEST(StreamFlags, ParseWithDefaultsRangesAndEnvironment) {
   EXPECT_EQ(parsed->config.events_heartbeat_s, 2);
 
   for (const std::vector<std::string_view>& bad : {std::vector<std::string_view>{"--sync-max-triangles", "0"},
-                                                  {"--events-heartbeat-s", "0"},
-                                                  {"--events-heartbeat-s", "x"},
-                                                  {"--callback-secret", ""}})
+                                                   {"--events-heartbeat-s", "0"},
+                                                   {"--events-heartbeat-s", "x"},
+                                                   {"--callback-secret", ""}})
     EXPECT_FALSE(parse_command_line(bad)) << bad[0] << " " << bad[1];
 
   const Environment env = [](std::string_view name) -> std::optional<std::string> {

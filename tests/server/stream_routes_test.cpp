@@ -205,7 +205,8 @@ TEST(JobEventsRoute, UnknownJobsAre404AndApiKeysApply) {
   config.api_keys = {"k-123"};
   InProcessServer server(config, fake.runner());
   const httplib::Headers auth = {{"Authorization", "Bearer k-123"}};
-  expect_error(server.client().Get("/v1/jobs/0123456789abcdef0123456789abcdef/events", auth), 404, "not_found");
+  expect_error(server.client().Get("/v1/jobs/0123456789abcdef0123456789abcdef/events", auth), 404,
+               "not_found");
   expect_error(server.client().Get("/v1/jobs/nope/events", auth), 404, "not_found");
   expect_error(server.client().Get("/v1/jobs/0123456789abcdef0123456789abcdef/events"), 401, "unauthorized");
   auto posted = server.client().Post("/v1/jobs", auth, fake_glb(), "model/gltf-binary");
@@ -270,7 +271,8 @@ class CallbackReceiver {
     });
     port_ = http_.bind_to_any_port("127.0.0.1");
     thread_ = std::thread([this] { http_.listen_after_bind(); });
-    for (int i = 0; i < 500 && !http_.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    for (int i = 0; i < 500 && !http_.is_running(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ~CallbackReceiver() {
     http_.stop();
@@ -344,10 +346,12 @@ TEST(JobCallbacks, RefusesUrlsThatAreNotHttp) {
   TempDir dir;
   FakeRunner fake;
   InProcessServer server(config_in(dir), fake.runner());
-  for (const std::string bad : {"ftp%3A%2F%2Fexample.com%2Fx", "http%3A%2F%2F", "file%3A%2F%2F%2Fetc%2Fpasswd",
-                                "http%3A%2F%2Fa%20b%2F", "http%3A%2F%2Fhost%3A99999%2F", "example.com%2Fhook",
-                                "http%3A%2F%2Fuser%3Apw%40host%2F"}) {
-    auto res = server.client().Post(("/v1/jobs?callback_url=" + bad).c_str(), fake_glb(), "model/gltf-binary");
+  for (const std::string bad :
+       {"ftp%3A%2F%2Fexample.com%2Fx", "http%3A%2F%2F", "file%3A%2F%2F%2Fetc%2Fpasswd",
+        "http%3A%2F%2Fa%20b%2F", "http%3A%2F%2Fhost%3A99999%2F", "example.com%2Fhook",
+        "http%3A%2F%2Fuser%3Apw%40host%2F"}) {
+    auto res =
+        server.client().Post(("/v1/jobs?callback_url=" + bad).c_str(), fake_glb(), "model/gltf-binary");
     expect_error(res, 400, "invalid_argument");
     EXPECT_EQ(body_json(res)["error"].value("pointer", ""), "/callback_url") << bad;
   }
@@ -361,8 +365,8 @@ TEST(JobCallbacks, TheCallbackUrlIsPartOfTheRequestIdentity) {
   InProcessServer server(config_in(dir), fake.runner());
   const std::string body = fake_glb();
   const std::string a = post_job(server, body, "?callback_url=http%3A%2F%2F127.0.0.1%3A9%2Fa");
-  auto again = server.client().Post("/v1/jobs?callback_url=http%3A%2F%2F127.0.0.1%3A9%2Fa", body,
-                                    "model/gltf-binary");
+  auto again =
+      server.client().Post("/v1/jobs?callback_url=http%3A%2F%2F127.0.0.1%3A9%2Fa", body, "model/gltf-binary");
   ASSERT_TRUE(again);
   EXPECT_EQ(again->get_header_value("Idempotent-Replayed"), "true");
   EXPECT_EQ(body_json(again).value("id", ""), a);
@@ -494,9 +498,9 @@ struct DecodedPng {
 DecodedPng decode_png(const std::string& bytes) {
   DecodedPng out;
   int channels = 0;
-  unsigned char* pixels = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
-                                                static_cast<int>(bytes.size()), &out.width, &out.height,
-                                                &channels, 4);
+  unsigned char* pixels =
+      stbi_load_from_memory(reinterpret_cast<const unsigned char*>(bytes.data()),
+                            static_cast<int>(bytes.size()), &out.width, &out.height, &channels, 4);
   if (!pixels) return out;
   out.rgba.assign(pixels, pixels + static_cast<std::size_t>(out.width) * out.height * 4);
   stbi_image_free(pixels);
@@ -522,7 +526,8 @@ TEST(PreviewRoute, DrawsTheRealResultAtTheAtlasResolution) {
   EXPECT_LT(corner[0] + corner[1] + corner[2], 120);
   std::size_t painted = 0;
   for (std::size_t i = 0; i < png.rgba.size(); i += 4)
-    painted += (png.rgba[i] != corner[0] || png.rgba[i + 1] != corner[1] || png.rgba[i + 2] != corner[2]) ? 1 : 0;
+    painted +=
+        (png.rgba[i] != corner[0] || png.rgba[i + 1] != corner[1] || png.rgba[i + 2] != corner[2]) ? 1 : 0;
   EXPECT_GT(painted, 256u * 256u / 10) << "a plane packs into a good part of the atlas";
   // ?size= overrides the resolution; the same request draws the same bytes.
   auto small = server.client().Get(("/v1/jobs/" + id + "/preview.png?size=64").c_str());
@@ -530,7 +535,8 @@ TEST(PreviewRoute, DrawsTheRealResultAtTheAtlasResolution) {
   EXPECT_EQ(decode_png(small->body).width, 64);
   auto again = server.client().Get(("/v1/jobs/" + id + "/preview.png?size=64").c_str());
   EXPECT_EQ(again->body, small->body);
-  expect_error(server.client().Get(("/v1/jobs/" + id + "/preview.png?size=8").c_str()), 400, "invalid_argument");
+  expect_error(server.client().Get(("/v1/jobs/" + id + "/preview.png?size=8").c_str()), 400,
+               "invalid_argument");
   expect_error(server.client().Get(("/v1/jobs/" + id + "/preview.png?size=big").c_str()), 400,
                "invalid_argument");
   // One primitive: ?primitive=0 draws the same picture; there is no primitive 1.
@@ -550,7 +556,8 @@ TEST(PreviewRoute, IsAConflictUntilTheJobSucceeds) {
   InProcessServer server(config_in(dir), fake.runner());
   const std::string id = post_job(server, fake_glb());
   expect_error(server.client().Get(("/v1/jobs/" + id + "/preview.png").c_str()), 409, "not_ready");
-  expect_error(server.client().Get("/v1/jobs/0123456789abcdef0123456789abcdef/preview.png"), 404, "not_found");
+  expect_error(server.client().Get("/v1/jobs/0123456789abcdef0123456789abcdef/preview.png"), 404,
+               "not_found");
   expect_error(server.client().Post(("/v1/jobs/" + id + "/preview.png").c_str(), "", "text/plain"), 405,
                "method_not_allowed");
   fake.release();

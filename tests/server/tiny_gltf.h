@@ -43,7 +43,8 @@ inline std::string tiny_gltf(int n, long long tag = 0) {
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) {
       const auto v = [n](int i, int j) { return static_cast<std::uint16_t>(j * (n + 1) + i); };
-      const std::uint16_t quad[6] = {v(x, y), v(x + 1, y), v(x + 1, y + 1), v(x, y), v(x + 1, y + 1), v(x, y + 1)};
+      const std::uint16_t quad[6] = {v(x, y), v(x + 1, y),     v(x + 1, y + 1),
+                                     v(x, y), v(x + 1, y + 1), v(x, y + 1)};
       put(quad, sizeof quad);
     }
   const std::size_t vertices = static_cast<std::size_t>((n + 1) * (n + 1));
@@ -53,14 +54,17 @@ inline std::string tiny_gltf(int n, long long tag = 0) {
          R"("},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
          R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"mode":4}]}],)"
          R"("accessors":[{"bufferView":0,"componentType":5126,"count":)" +
-         std::to_string(vertices) + R"(,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
+         std::to_string(vertices) +
+         R"(,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
          R"({"bufferView":1,"componentType":5123,"count":)" +
-         std::to_string(indices) + R"(,"type":"SCALAR"}],)"
+         std::to_string(indices) +
+         R"(,"type":"SCALAR"}],)"
          R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":)" +
          std::to_string(index_offset) + R"(},{"buffer":0,"byteOffset":)" + std::to_string(index_offset) +
-         R"(,"byteLength":)" + std::to_string(buffer.size() - index_offset) + R"(}],)"
-         R"("buffers":[{"byteLength":)" + s + R"(,"uri":"data:application/octet-stream;base64,)" +
-         base64(buffer) + R"("}]})";
+         R"(,"byteLength":)" + std::to_string(buffer.size() - index_offset) +
+         R"(}],)"
+         R"("buffers":[{"byteLength":)" +
+         s + R"(,"uri":"data:application/octet-stream;base64,)" + base64(buffer) + R"("}]})";
 }
 
 }  // namespace unfold::server::test

@@ -31,8 +31,9 @@ PreviewLayout two_islands() {
   TriangleMesh mesh;
   for (int i = 0; i < 6; ++i) mesh.positions.emplace_back(i, 0, 0);
   mesh.triangles = {{0, 1, 2}, {3, 4, 5}};
-  return preview_layout_from_corners(mesh, {Vector2d(0.05, 0.05), Vector2d(0.45, 0.05), Vector2d(0.05, 0.45),
-                                            Vector2d(0.95, 0.95), Vector2d(0.55, 0.95), Vector2d(0.95, 0.55)});
+  return preview_layout_from_corners(
+      mesh, {Vector2d(0.05, 0.05), Vector2d(0.45, 0.05), Vector2d(0.05, 0.45), Vector2d(0.95, 0.95),
+             Vector2d(0.55, 0.95), Vector2d(0.95, 0.55)});
 }
 
 //! A unit square of two triangles sharing the diagonal (0-2); `seam`: the second triangle's copy of the
@@ -42,9 +43,9 @@ PreviewLayout square(bool seam) {
   mesh.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
   mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
   const Vector2d shift = seam ? Vector2d(-0.05, 0.05) : Vector2d(0, 0);
-  return preview_layout_from_corners(mesh, {Vector2d(0.1, 0.1), Vector2d(0.9, 0.1), Vector2d(0.9, 0.9),
-                                            Vector2d(0.1, 0.1) + shift, Vector2d(0.9, 0.9) + shift,
-                                            Vector2d(0.1, 0.9) + shift});
+  return preview_layout_from_corners(
+      mesh, {Vector2d(0.1, 0.1), Vector2d(0.9, 0.1), Vector2d(0.9, 0.9), Vector2d(0.1, 0.1) + shift,
+             Vector2d(0.9, 0.9) + shift, Vector2d(0.1, 0.9) + shift});
 }
 
 Image draw(const PreviewLayout& layout, int size, bool outlines) {
@@ -172,7 +173,8 @@ TEST(PreviewLayout, ReadsTheUvSetOfARealFile) {
   EXPECT_EQ(layout->chart.size(), triangles);
   EXPECT_EQ(layout->corner_uv.size(), 3 * triangles);
   EXPECT_GE(layout->charts, 1u);
-  EXPECT_EQ(preview_layout(*scene, PreviewLayoutOptions{{5}, -1}).error().code, Errc::unprocessable);  // no TEXCOORD_5
+  EXPECT_EQ(preview_layout(*scene, PreviewLayoutOptions{{5}, -1}).error().code,
+            Errc::unprocessable);  // no TEXCOORD_5
   const int count = static_cast<int>(scene->primitives.size());
   EXPECT_EQ(preview_layout(*scene, PreviewLayoutOptions{{}, count}).error().code, Errc::invalid_argument);
   auto first = preview_layout(*scene, PreviewLayoutOptions{{}, 0});  // the highest set of primitive 0 only
