@@ -72,9 +72,6 @@ std::optional<Errc> errc_from_name(std::string_view name) {
   return std::nullopt;
 }
 
-//! A refusal of a job request: counted and answered; no job.
-std::nullopt_t reject_job(const RouteContext& context, httplib::Response& res, const ApiError& error);
-
 //! A refusal that /metrics counts by its code.
 void reject(const RouteContext& context, httplib::Response& res, const ApiError& error) {
   context.state->metrics.reject(error.code);
@@ -287,6 +284,79 @@ Result<std::string> take_callback_url(std::map<std::string, std::string>& pairs)
   return url;
 }
 
+//! A refusal of a job request: counted and answered; no job.
+std::nullopt_t reject_job(const RouteContext& context, httplib::Response& res, const ApiError& error) {
+  reject(context, res, error);
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<AdmittedJob> admit_job(const RouteContext& context, const httplib::Request& req,
+                                     httplib::Response& res, const httplib::ContentReader& reader,
+                                     const BodyCheck& extra_check) {
+  // Refusals before the body is read still drain it (bounded by the payload limit): closing a socket with
+  // unread data resets the connection, and the client would never see the answer.
+  if (!context.api_keys.empty() && !authorized(context, req)) {
+    discard_body(reader);
+    res.set_header("WWW-Authenticate", "Bearer");
+    return reject_job(context, res, unauthorized_error());
+  }
+  UploadSlot slot(context);
+  if (!slot.admitted()) {
+    discard_body(reader);
+    res.set_header("Retry-After", kRetryAfterSeconds);
+    return reject_job(context, res,
+                  api_error(ApiErrc::too_many_uploads, "too many uploads in progress; retry later"));
+  }
+  std::string body;
+  if (auto error = read_body(context, reader, res, body)) return reject_job(context, res, *error);
+  context.state->metrics.add_bytes_in(body.size());
+  if (Status input = check_input(body, req.get_header_value("Content-Type")); !input)
+    return reject_job(context, res, api_error(input.error()));
+  auto pairs = query_options(req);
+  if (!pairs) return reject_job(context, res, api_error(pairs.error()));
+  auto callback_url = take_callback_url(*pairs);
+  if (!callback_url) return reject_job(context, res, api_error(callback_url.error()));
+  auto options = parse_job_options(*pairs);
+  if (!options) return reject_job(context, res, api_error(options.error()));
+  if (auto error = check_triangles(context, body)) return reject_job(context, res, *error);
+  if (extra_check)
+    if (auto error = extra_check(body)) return reject_job(context, res, *error);
+
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(body.data());
+  const nlohmann::json canonical = to_json(*options);
+  // A callback URL is part of what identifies the request: the same model and options with another URL (or
+  // none) is a job of its own, whose end must reach its own URL.
+  const std::string identity =
+      callback_url->empty() ? canonical.dump() : canonical.dump() + "\ncallback_url=" + *callback_url;
+  const std::string hash = content_hash({bytes, body.size()}, identity);
+  const std::string key = req.get_header_value("Idempotency-Key");
+  std::lock_guard admission(context.state->admission);
+  if (auto existing = existing_job(context, key, hash)) return AdmittedJob{*existing, true};
+
+  JobStatus initial;
+  initial.id = new_job_id();
+  initial.created_at = std::chrono::system_clock::now();
+  nlohmann::json request = {{"content_hash", hash}, {"idempotency_key", key}};
+  if (!callback_url->empty()) request["callback_url"] = *callback_url;
+  if (Status stored = context.store.create(initial.id, {bytes, body.size()}, canonical,
+                                           status_document(initial), request);
+      !stored)
+    return send_error(res, api_error(stored.error())), std::nullopt;
+  auto submitted =
+      context.queue.submit(initial.id, make_job_work(context, initial.id, *options), initial.created_at);
+  if (!submitted) {
+    context.store.remove(initial.id);
+    res.set_header("Retry-After", kRetryAfterSeconds);
+    return reject_job(context, res, api_error(ApiErrc::queue_full, "the job queue is full; retry later"));
+  }
+  context.state->idempotency.insert(initial.id, hash, key);
+  return AdmittedJob{*submitted, false};
+}
+
+namespace {
+
 void post_job(const RouteContext& context, const httplib::Request& req, httplib::Response& res,
               const httplib::ContentReader& reader) {
   auto admitted = admit_job(context, req, res, reader, {});
@@ -482,75 +552,7 @@ void log_request(const httplib::Request& req, const httplib::Response& res) {
   std::fwrite(text.data(), 1, text.size(), stderr);
 }
 
-std::nullopt_t reject_job(const RouteContext& context, httplib::Response& res, const ApiError& error) {
-  reject(context, res, error);
-  return std::nullopt;
-}
-
 }  // namespace
-
-std::optional<AdmittedJob> admit_job(const RouteContext& context, const httplib::Request& req,
-                                     httplib::Response& res, const httplib::ContentReader& reader,
-                                     const BodyCheck& extra_check) {
-  // Refusals before the body is read still drain it (bounded by the payload limit): closing a socket with
-  // unread data resets the connection, and the client would never see the answer.
-  if (!context.api_keys.empty() && !authorized(context, req)) {
-    discard_body(reader);
-    res.set_header("WWW-Authenticate", "Bearer");
-    return reject_job(context, res, unauthorized_error());
-  }
-  UploadSlot slot(context);
-  if (!slot.admitted()) {
-    discard_body(reader);
-    res.set_header("Retry-After", kRetryAfterSeconds);
-    return reject_job(context, res,
-                  api_error(ApiErrc::too_many_uploads, "too many uploads in progress; retry later"));
-  }
-  std::string body;
-  if (auto error = read_body(context, reader, res, body)) return reject_job(context, res, *error);
-  context.state->metrics.add_bytes_in(body.size());
-  if (Status input = check_input(body, req.get_header_value("Content-Type")); !input)
-    return reject_job(context, res, api_error(input.error()));
-  auto pairs = query_options(req);
-  if (!pairs) return reject_job(context, res, api_error(pairs.error()));
-  auto callback_url = take_callback_url(*pairs);
-  if (!callback_url) return reject_job(context, res, api_error(callback_url.error()));
-  auto options = parse_job_options(*pairs);
-  if (!options) return reject_job(context, res, api_error(options.error()));
-  if (auto error = check_triangles(context, body)) return reject_job(context, res, *error);
-  if (extra_check)
-    if (auto error = extra_check(body)) return reject_job(context, res, *error);
-
-  const auto* bytes = reinterpret_cast<const std::uint8_t*>(body.data());
-  const nlohmann::json canonical = to_json(*options);
-  // A callback URL is part of what identifies the request: the same model and options with another URL (or
-  // none) is a job of its own, whose end must reach its own URL.
-  const std::string identity =
-      callback_url->empty() ? canonical.dump() : canonical.dump() + "\ncallback_url=" + *callback_url;
-  const std::string hash = content_hash({bytes, body.size()}, identity);
-  const std::string key = req.get_header_value("Idempotency-Key");
-  std::lock_guard admission(context.state->admission);
-  if (auto existing = existing_job(context, key, hash)) return AdmittedJob{*existing, true};
-
-  JobStatus initial;
-  initial.id = new_job_id();
-  initial.created_at = std::chrono::system_clock::now();
-  nlohmann::json request = {{"content_hash", hash}, {"idempotency_key", key}};
-  if (!callback_url->empty()) request["callback_url"] = *callback_url;
-  if (Status stored = context.store.create(initial.id, {bytes, body.size()}, canonical,
-                                           status_document(initial), request);
-      !stored)
-    return send_error(res, api_error(stored.error())), std::nullopt;
-  auto submitted =
-      context.queue.submit(initial.id, make_job_work(context, initial.id, *options), initial.created_at);
-  if (!submitted) {
-    context.store.remove(initial.id);
-    res.set_header("Retry-After", kRetryAfterSeconds);
-    return reject_job(context, res, api_error(ApiErrc::queue_full, "the job queue is full; retry later"));
-  }
-  context.state->idempotency.insert(initial.id, hash, key);
-  return AdmittedJob{*submitted, false};
-}
 
 Result<JobStatus> status_from_document(const nlohmann::json& document) {
   if (!document.is_object()) return fail(Errc::internal, "status.json is not an object");
