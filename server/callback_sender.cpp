@@ -105,6 +105,12 @@ void CallbackSender::send(std::string url, std::string job_id, std::string body)
   {
     std::lock_guard lock(mutex_);
     if (stopping_) return;
+    if (pending_.size() >= options_.max_pending) {
+      ++abandoned_;
+      std::fprintf(stderr, "{\"level\":\"warn\",\"message\":\"callback for job %s dropped: %zu pending\"}\n",
+                   job_id.c_str(), pending_.size());
+      return;
+    }
     pending_.push_back(Delivery{std::move(url), std::move(job_id), std::move(body)});
   }
   wake_.notify_one();

@@ -28,6 +28,8 @@ struct CallbackOptions {
   std::chrono::milliseconds timeout{5000};       //!< connect and read timeout of one attempt
   int attempts = 4;                              //!< tries per delivery (the first plus retries)
   std::chrono::milliseconds first_backoff{500};  //!< wait before the first retry; doubled each retry
+  //! deliveries that may wait for the thread (one slow receiver delays the others); more are dropped
+  std::size_t max_pending = 4096;
 };
 
 class CallbackSender {
@@ -37,7 +39,8 @@ class CallbackSender {
   CallbackSender(const CallbackSender&) = delete;
   CallbackSender& operator=(const CallbackSender&) = delete;
 
-  //! Queues one delivery of `body` (a job status JSON) for `url`; returns at once.
+  //! Queues one delivery of `body` (a job status JSON) for `url`; returns at once. Dropped (and counted as
+  //! abandoned) when max_pending deliveries wait already or the sender has stopped.
   void send(std::string url, std::string job_id, std::string body);
 
   //! Ends the thread: first waits up to `grace` for the pending deliveries, then the attempt under way

@@ -2,12 +2,15 @@
 // signatures (against RFC 4231's HMAC-SHA256 vectors), and the new flags.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <thread>
 
 #include "server/callback_sender.h"
 #include "server/config.h"
 #include "server/job_events.h"
+// httplib last: its <resolv.h> breaks other headers.
+#include <httplib.h>
 
 namespace unfold::server {
 namespace {
@@ -83,6 +86,37 @@ TEST(CallbackSender, GivesUpOnAnUnreachableUrlAndStopsPromptly) {
   sender.stop();
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
   sender.send("http://127.0.0.1:9/", "x", "{}");  // ignored once stopped
+}
+
+TEST(CallbackSender, DropsDeliveriesBeyondItsPendingLimit) {
+  httplib::Server slow;
+  std::atomic<int> arrived{0}, received{0};
+  slow.Post("/slow", [&](const httplib::Request&, httplib::Response& res) {
+    ++arrived;
+    std::this_thread::sleep_for(milliseconds(300));
+    ++received;
+    res.status = 204;
+  });
+  const int port = slow.bind_to_any_port("127.0.0.1");
+  std::thread listener([&] { slow.listen_after_bind(); });
+  while (!slow.is_running()) std::this_thread::sleep_for(milliseconds(5));
+  CallbackOptions options;
+  options.max_pending = 1;
+  CallbackSender sender(options);
+  const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/slow";
+  sender.send(url, "a", "{}");
+  // Once the first request has arrived, the thread is busy with it and nothing waits.
+  for (int i = 0; i < 2000 && arrived == 0; ++i) std::this_thread::sleep_for(milliseconds(5));
+  ASSERT_EQ(arrived.load(), 1);
+  sender.send(url, "b", "{}");  // waits
+  sender.send(url, "c", "{}");  // over the limit: dropped at once
+  EXPECT_EQ(sender.abandoned(), 1);
+  for (int i = 0; i < 500 && sender.delivered() < 2; ++i) std::this_thread::sleep_for(milliseconds(10));
+  EXPECT_EQ(sender.delivered(), 2);
+  EXPECT_EQ(received.load(), 2);
+  sender.stop();
+  slow.stop();
+  listener.join();
 }
 
 TEST(StreamFlags, ParseWithDefaultsRangesAndEnvironment) {
