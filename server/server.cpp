@@ -1,6 +1,7 @@
 #include "server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 
@@ -9,6 +10,21 @@ namespace {
 
 //! Idle keep-alive connections hold a listener thread; keep them short so that stop() is prompt.
 constexpr time_t kKeepAliveSeconds = 2;
+//! Pending connections the kernel queues for accept(): httplib listens with a backlog of 5, which drops
+//! connections (clients see resets after a SYN retry) when dozens of clients connect at once.
+constexpr int kListenBacklog = 1024;
+
+//! Listener threads: event streams and synchronous unwraps each hold one for as long as they last.
+constexpr std::size_t kListenerThreads = 32;
+
+//! Hands a finished job's status to its callback URL, when its request named one (request.json).
+void send_callback(const JobStore& store, CallbackSender& callbacks, const JobStatus& status,
+                   const nlohmann::json& document) {
+  auto request = store.read_request(status.id);
+  if (!request || !request->is_object()) return;
+  const std::string url = request->value("callback_url", "");
+  if (!url.empty()) callbacks.send(url, status.id, document.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
 
 bool expired(const JobStatus& status, long long ttl_s, JobStatus::Time now) {
   if (ttl_s <= 0 || !is_finished(status.state)) return false;
@@ -60,9 +76,19 @@ Server::Server(const ServerConfig& config, JobStore store, JobRunner runner,
   SharedQueue* shared_queue = shared.get();
   JobQueue::Options options{effective_workers(config_), config_.queue_size,
                             std::chrono::seconds(config_.job_timeout_s)};
-  queue_ = std::make_unique<JobQueue>(options, [persisted, shared_queue](const JobStatus& status) {
-    if (shared_queue) return shared_queue->on_status(status);  // writes status.json, then updates Redis
-    (void)persisted->write_status(status.id, status_document(status));
+  CallbackOptions callback_options;
+  callback_options.secret = config_.callback_secret;
+  callbacks_ = std::make_unique<CallbackSender>(callback_options);
+  CallbackSender* callbacks = callbacks_.get();
+  std::shared_ptr<JobEvents> events = events_;
+  queue_ = std::make_unique<JobQueue>(options, [persisted, shared_queue, callbacks, events](const JobStatus& status) {
+    const nlohmann::json document = status_document(status);
+    if (shared_queue)
+      shared_queue->on_status(status);  // writes status.json, then updates Redis
+    else
+      (void)persisted->write_status(status.id, document);
+    events->publish(status);
+    if (is_finished(status.state)) send_callback(*persisted, *callbacks, status, document);
   });
   shared_ = std::move(shared);
   routes_ = std::make_unique<RouteContext>(
@@ -73,6 +99,9 @@ Server::Server(const ServerConfig& config, JobStore store, JobRunner runner,
   routes_->cors_origin = config_.cors_origin;
   routes_->log_requests = config_.log_requests;
   routes_->shared = shared_.get();
+  routes_->events = events_;
+  routes_->sync_max_triangles = config_.sync_max_triangles;
+  routes_->heartbeat = std::chrono::seconds(config_.events_heartbeat_s);
 }
 
 Status Server::make_listener() {
@@ -86,8 +115,13 @@ Status Server::make_listener() {
   } else {
     http_ = std::make_unique<httplib::Server>();
   }
+  http_->set_socket_options([this](socket_t sock) {
+    httplib::default_socket_options(sock);
+    listen_fd_ = sock;
+  });
   http_->set_payload_max_length(config_.max_body_bytes);
   http_->set_keep_alive_timeout(kKeepAliveSeconds);
+  http_->new_task_queue = [] { return new httplib::ThreadPool(kListenerThreads); };
   install_routes(*http_, *routes_);
   return {};
 }
@@ -187,6 +221,7 @@ Result<int> Server::bind() {
   } else if (!http_->bind_to_port(config_.host, port)) {
     return fail(Errc::internal, "cannot bind " + config_.host + ":" + std::to_string(port));
   }
+  if (listen_fd_ >= 0) ::listen(listen_fd_, kListenBacklog);  // listen() again only resizes the queue
   return port;
 }
 
@@ -194,6 +229,7 @@ bool Server::run() { return http_ && http_->listen_after_bind(); }
 
 void Server::stop() {
   begin_shutdown();
+  events_->close();  // event streams and synchronous unwraps end, freeing their listener threads
   if (http_) http_->stop();
 }
 
@@ -210,6 +246,7 @@ void Server::shutdown() {
   if (shared_) shared_->stop();  // take no more jobs from Redis
   queue_->drain(std::chrono::seconds(config_.shutdown_grace_s));
   if (shared_) shared_->release();  // what is left goes back to the shared queue
+  callbacks_->stop(std::chrono::seconds(2));  // callbacks of the last jobs still go out
 }
 
 }  // namespace unfold::server

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "callback_sender.h"
 #include "config.h"
 #include "job_queue.h"
 #include "job_store.h"
@@ -59,10 +60,14 @@ class Server {
   ServerConfig config_;
   JobStore store_;
   bool tls_ = false;
+  std::shared_ptr<JobEvents> events_ = std::make_shared<JobEvents>();
+  //! before queue_: the queue's observer hands finished jobs to it, so it must outlive the workers
+  std::unique_ptr<CallbackSender> callbacks_;
   std::unique_ptr<JobQueue> queue_;
   std::unique_ptr<SharedQueue> shared_;  //!< --redis only; its threads use queue_, so it goes first
   std::unique_ptr<RouteContext> routes_;
   std::unique_ptr<httplib::Server> http_;
+  int listen_fd_ = -1;  //!< the listening socket, once created (its backlog is raised after bind)
   std::mutex sweeper_mutex_;
   std::condition_variable sweeper_wake_;
   bool sweeper_stop_ = false;
