@@ -26,7 +26,7 @@ bool write(httplib::DataSink& sink, const std::string& text, StreamState& state)
 //! after a silence. False when the client went away.
 bool stream_step(const RouteContext& context, StreamState& state, httplib::DataSink& sink) {
   const std::uint64_t sequence = context.events->sequence();
-  const auto status = context.queue.status(state.id);
+  const auto status = lookup_job(context, state.id);
   if (!status) {  // forgotten (the TTL sweep): nothing more will happen
     sink.done();
     return true;
@@ -43,7 +43,8 @@ bool stream_step(const RouteContext& context, StreamState& state, httplib::DataS
   const auto now = std::chrono::steady_clock::now();
   auto wait =
       std::chrono::duration_cast<std::chrono::milliseconds>(state.last_write + context.heartbeat - now);
-  if (status->state == JobState::running) wait = std::min(wait, context.progress_interval);
+  // Another replica's changes (--redis) publish nothing here: sample them like a running job's progress.
+  if (status->state == JobState::running || context.shared) wait = std::min(wait, context.progress_interval);
   if (wait.count() > 0) context.events->wait(sequence, wait);
   if (std::chrono::steady_clock::now() >= state.last_write + context.heartbeat)
     return write(sink, ": heartbeat\n\n", state);

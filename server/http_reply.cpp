@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "shared_queue.h"
+
 namespace unfold::server {
 
 void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
@@ -14,6 +16,10 @@ void send_error(httplib::Response& res, const ApiError& error) {
   send_json(res, error.status, error_body(error));
 }
 
+std::optional<JobStatus> lookup_job(const RouteContext& context, const std::string& id) {
+  return context.shared ? context.shared->status(id) : context.queue.status(id);
+}
+
 std::optional<JobStatus> job_of_path(const RouteContext& context, const httplib::Request& req,
                                      httplib::Response& res) {
   const std::string id = req.matches[1];
@@ -21,7 +27,7 @@ std::optional<JobStatus> job_of_path(const RouteContext& context, const httplib:
     send_error(res, api_error(ApiErrc::not_found, "no job with that id (ids are 32 lowercase hex digits)"));
     return std::nullopt;
   }
-  auto status = context.queue.status(id);
+  auto status = lookup_job(context, id);
   if (!status) send_error(res, api_error(ApiErrc::not_found, "no job with id " + id));
   return status;
 }

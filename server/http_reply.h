@@ -17,6 +17,8 @@ namespace unfold::server {
 void send_json(httplib::Response& res, int status, const nlohmann::json& body);
 //! The JSON of proto/schemas/error.schema.json with the error's status.
 void send_error(httplib::Response& res, const ApiError& error);
+//! The job's status from this replica's queue, or with --redis from the shared store (any replica's job).
+std::optional<JobStatus> lookup_job(const RouteContext& context, const std::string& id);
 //! The job named by the path's first match; answers 404 itself and returns nullopt when there is none.
 std::optional<JobStatus> job_of_path(const RouteContext& context, const httplib::Request& req,
                                      httplib::Response& res);

@@ -117,7 +117,7 @@ std::optional<ApiError> check_id(const std::string& id) {
 
 //! Any job's status: the shared queue's view with --redis (any replica's job), else the local queue's.
 std::optional<JobStatus> job_status(const RouteContext& context, const std::string& id) {
-  return context.shared ? context.shared->status(id) : context.queue.status(id);
+  return lookup_job(context, id);
 }
 
 std::optional<JobStatus> find_job(const RouteContext& context, const httplib::Request& req,

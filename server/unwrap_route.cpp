@@ -29,7 +29,7 @@ BodyCheck sync_limit(const RouteContext& context) {
 std::optional<JobStatus> wait_finished(const RouteContext& context, const std::string& id) {
   for (;;) {
     const std::uint64_t sequence = context.events->sequence();
-    auto status = context.queue.status(id);
+    auto status = lookup_job(context, id);
     if (!status || is_finished(status->state)) return status;
     if (context.events->closed()) return std::nullopt;
     context.events->wait(sequence, kWaitSlice);
