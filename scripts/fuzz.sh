@@ -2,11 +2,16 @@
 # Builds the libFuzzer targets (tests/fuzz) with clang-16 + ASan/UBSan into build-fuzz/ and runs each for
 # SECONDS (default 60). Exits non-zero if any target crashes; crash inputs are left in build-fuzz/artifacts/.
 # Usage: scripts/fuzz.sh [SECONDS] [TARGET...]     e.g. scripts/fuzz.sh 3600 for the long run
+#        scripts/fuzz.sh ci [TARGET...]            the short run of scripts/test.sh: a fixed number of inputs
+#                                                  per target (about a minute each), from a fresh corpus, so
+#                                                  that the same tree always runs the same inputs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh fuzz
 seconds="${1:-60}"
 shift || true
+ci=0
+if [ "$seconds" = ci ]; then ci=1; seconds=600; fi  # the time is only a safety cap in ci mode
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(read_scene draco job_options pipeline)
 jobs="${FUZZ_BUILD_JOBS:-$(nproc)}"
@@ -30,8 +35,16 @@ cmake --build build-fuzz -j "$jobs" --target "${targets[@]/#/fuzz_}"
 # Seeds: the checked-in ones plus small corpus files (copied into the build dir, never into the tree).
 corpus_dir=../shared/corpus
 status=0
+# Inputs per target in ci mode: about 60 s each at the rates measured on 2 cores.
+declare -A ci_runs=([read_scene]=100000 [draco]=18000 [job_options]=80000 [pipeline]=3500)
 for t in "${targets[@]}"; do
   work="build-fuzz/corpus/$t"
+  limit=(-max_total_time="$seconds")
+  if [ $ci = 1 ]; then
+    work="build-fuzz/ci-corpus/$t"
+    rm -rf "$work"
+    limit=(-runs="${ci_runs[$t]:-20000}" -max_total_time="$seconds")
+  fi
   mkdir -p "$work" build-fuzz/artifacts
   cp -n tests/fuzz/seeds/"$t"/* "$work"/ 2>/dev/null || true
   if [ -d "$corpus_dir" ] && [ "$t" != job_options ]; then
@@ -39,10 +52,10 @@ for t in "${targets[@]}"; do
     [ "$t" = draco ] && pattern='*.drc'
     find "$corpus_dir" -type f -name "$pattern" -size -24k -exec cp -n {} "$work"/ \;
   fi
-  echo "fuzz: $t for ${seconds}s"
+  echo "fuzz: $t (${limit[*]})"
   log="build-fuzz/fuzz_$t.log"
   if ! ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
-      build-fuzz/tests/fuzz/fuzz_"$t" -seed=1 -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 \
+      build-fuzz/tests/fuzz/fuzz_"$t" -seed=1 "${limit[@]}" -timeout=20 -rss_limit_mb=2048 \
       -max_len=16384 -print_final_stats=1 -artifact_prefix=build-fuzz/artifacts/"$t"- \
       "$work" tests/fuzz/seeds/"$t" >"$log" 2>&1; then
     echo "fuzz: $t FAILED (see $log, inputs in build-fuzz/artifacts/)"
