@@ -25,3 +25,5 @@ endforeach()
 # Benchmarks: built with the tests, run by hand (scripts/bench.sh), never by ctest.
 add_executable(unfold-bench bench/stage_bench.cpp)
 target_link_libraries(unfold-bench PRIVATE unfold::client unfold_warnings)
+add_executable(unfold-components-bench bench/components_bench.cpp)
+target_link_libraries(unfold-components-bench PRIVATE unfold_test_support unfold_warnings)

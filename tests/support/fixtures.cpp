@@ -111,3 +111,24 @@ TriangleMesh hemisphere(int rings, int segments) {
 }
 
 }  // namespace unfold::fixtures
+
+namespace unfold::fixtures {
+
+TriangleMesh separate_quads(std::size_t count) {
+  TriangleMesh mesh;
+  const auto side = static_cast<std::size_t>(std::ceil(std::sqrt(double(count))));
+  for (std::size_t q = 0; q < count; ++q) {
+    // Unit-ish squares on a grid, 2 units apart, each tilted and sized a little differently.
+    const double x = 2.0 * double(q % side), y = 2.0 * double(q / side), s = 0.5 + 0.5 * double(q % 7) / 7.0;
+    const double z = 0.1 * double(q % 5);
+    const auto base = VertexIndex(mesh.positions.size());
+    mesh.positions.push_back({x, y, z});
+    mesh.positions.push_back({x + s, y, z});
+    mesh.positions.push_back({x + s, y + s, z + 0.3 * s});
+    mesh.positions.push_back({x, y + s, z + 0.3 * s});
+    add_quad(mesh, base, base + 1, base + 2, base + 3);
+  }
+  return mesh;
+}
+
+}  // namespace unfold::fixtures

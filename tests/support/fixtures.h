@@ -1,6 +1,8 @@
 #pragma once
 //! Procedural meshes for tests: small, exact, and with known answers.
 
+#include <cstddef>
+
 #include "mesh/mesh.h"
 
 namespace unfold::fixtures {
@@ -23,5 +25,8 @@ TriangleMesh torus(int n, int m, double R = 1.0, double r = 0.35);
 
 //! The upper hemisphere (z >= 0) of a unit sphere, `rings` bands from pole to equator: an open disc.
 TriangleMesh hemisphere(int rings, int segments);
+
+//! `count` separate quads (2 triangles each, no shared vertex), laid out on a grid: many small components.
+TriangleMesh separate_quads(std::size_t count);
 
 }  // namespace unfold::fixtures
