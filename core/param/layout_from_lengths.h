@@ -1,0 +1,29 @@
+#pragma once
+//! Lays a flat metric out in the plane: given a length for every edge of every triangle (lengths that satisfy
+//! the triangle inequality and whose angle sums are 2pi at interior vertices), places the triangles one by
+//! one, breadth-first across edges from a seed, each new vertex from its two edge lengths to an already placed
+//! edge. The result is exact for a flat metric up to rounding that grows with the breadth-first depth; for a
+//! metric that is not flat the layout still succeeds but edges reached by two routes disagree. Used by the
+//! intrinsic methods (cetm, circle_patterns), which compute lengths first and coordinates last.
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/result.h"
+#include "common/run_context.h"
+#include "mesh/chart.h"
+
+namespace unfold {
+
+//! lengths[t][k] is the length of edge (t[k], t[(k+1)%3]) of chart triangle t. Triangles keep their
+//! orientation (counter-clockwise in UV). Vertices used by no triangle go to the origin.
+//! Preconditions (checked): one length triple per triangle, all finite and positive and satisfying the
+//! triangle inequality strictly (unprocessable otherwise), indices in range, the triangles edge-connected
+//! and manifold (a disc or any orientable connected surface piece; unprocessable otherwise).
+Result<std::vector<Eigen::Vector2d>> layout_from_lengths(const Chart& chart,
+                                                          const std::vector<std::array<double, 3>>& lengths,
+                                                          RunContext& run);
+
+}  // namespace unfold
