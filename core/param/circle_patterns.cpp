@@ -1,0 +1,364 @@
+#include "param/circle_patterns.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "param/chart_util.h"
+#include "param/clausen.h"
+#include "param/layout_from_lengths.h"
+#include "param/sparse_solver.h"
+
+namespace unfold {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kMaxActiveSetRounds = 30;   //!< re-solves of the angle system while edges leave their bounds
+constexpr int kMaxHalvings = 60;          //!< line-search halvings before a Newton step is given up
+constexpr double kArmijo = 1e-4;          //!< sufficient decrease, as a fraction of the predicted decrease
+constexpr double kEnergyRounding = 1e-13; //!< energy changes below this (relative to its magnitude) are noise
+constexpr std::size_t kCheckEvery = 1 << 15;  //!< edges between two polls of run.check()
+
+//! An undirected edge with the triangles on its two sides; f1 = kNone on the boundary.
+struct Edge {
+  VertexIndex a = 0, b = 0;
+  std::uint32_t f0 = kNone, f1 = kNone;
+};
+
+//! The combinatorics: edges, each triangle's edge opposite each corner, interior vertices numbered.
+struct Topology {
+  std::vector<Edge> edges;
+  std::vector<std::array<std::uint32_t, 3>> opposite;  //!< triangle corner k -> edge (t[k+1], t[k+2])
+  std::vector<std::int64_t> interior_index;            //!< interior vertex -> constraint row, else -1
+  std::int64_t interior = 0;
+};
+
+Result<Topology> build_topology(const Chart& chart) {
+  auto loop = param_detail::disc_boundary_loop(chart, "circle_patterns");
+  if (!loop) return std::unexpected(loop.error());
+  struct Side {
+    std::uint64_t key;
+    std::uint32_t face;
+    int corner;
+  };
+  std::vector<Side> sides;
+  sides.reserve(3 * chart.triangles.size());
+  for (std::uint32_t f = 0; f < chart.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint64_t i = chart.triangles[f][(k + 1) % 3], j = chart.triangles[f][(k + 2) % 3];
+      sides.push_back({i < j ? (i << 32) | j : (j << 32) | i, f, k});
+    }
+  std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) {
+    return x.key != y.key ? x.key < y.key : x.face < y.face;
+  });
+  Topology topo;
+  topo.opposite.resize(chart.triangles.size());
+  for (std::size_t s = 0; s < sides.size(); ++s) {
+    if (s == 0 || sides[s].key != sides[s - 1].key) {
+      topo.edges.push_back({static_cast<VertexIndex>(sides[s].key >> 32),
+                            static_cast<VertexIndex>(sides[s].key & 0xFFFFFFFFu), sides[s].face, kNone});
+    } else {
+      topo.edges.back().f1 = sides[s].face;  // disc_boundary_loop guarantees at most two sides
+    }
+    topo.opposite[sides[s].face][sides[s].corner] = static_cast<std::uint32_t>(topo.edges.size() - 1);
+  }
+  std::vector<char> interior = param_detail::used_vertices(chart);
+  for (VertexIndex v : *loop) interior[v] = 0;
+  topo.interior_index.assign(chart.positions.size(), -1);
+  for (VertexIndex v = 0; v < chart.positions.size(); ++v)
+    if (interior[v]) topo.interior_index[v] = topo.interior++;
+  return topo;
+}
+
+//! The 3D corner angles of every triangle; unprocessable for a degenerate triangle.
+Result<std::vector<std::array<double, 3>>> corner_angles(const Chart& chart) {
+  std::vector<std::array<double, 3>> angles(chart.triangles.size());
+  for (std::uint32_t f = 0; f < chart.triangles.size(); ++f) {
+    const Triangle& t = chart.triangles[f];
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = chart.positions[t[(k + 1) % 3]] - chart.positions[t[k]],
+                            b = chart.positions[t[(k + 2) % 3]] - chart.positions[t[k]];
+      angles[f][k] = std::atan2(a.cross(b).norm(), a.dot(b));
+      if (!(angles[f][k] > 0.0 && angles[f][k] < kPi))
+        return fail(Errc::unprocessable, "circle_patterns: triangle " + std::to_string(f) + " is degenerate in 3D");
+    }
+  }
+  return angles;
+}
+
+//! The constraints on theta: per interior vertex sum over its edges of (pi - theta) = 2pi, and a last row
+//! sum theta = pi #triangles. A's column for an edge: -1 in its interior endpoints' rows, +1 in the last.
+struct AngleConstraints {
+  const Chart* chart = nullptr;
+  const Topology* topo = nullptr;
+  std::int64_t rows = 0, global = 0;
+
+  //! b - A theta, accumulated in long double (the last row sums every edge).
+  Eigen::VectorXd residual(const std::vector<double>& theta) const {
+    std::vector<long double> r(static_cast<std::size_t>(rows), 0.0L);
+    for (VertexIndex v = 0; v < chart->positions.size(); ++v)
+      if (topo->interior_index[v] >= 0) r[static_cast<std::size_t>(topo->interior_index[v])] = 2.0L * kPi;
+    r[static_cast<std::size_t>(global)] = static_cast<long double>(kPi) * chart->triangles.size();
+    for (std::size_t e = 0; e < topo->edges.size(); ++e) {
+      for (const VertexIndex v : {topo->edges[e].a, topo->edges[e].b})
+        if (topo->interior_index[v] >= 0) r[static_cast<std::size_t>(topo->interior_index[v])] -= kPi - theta[e];
+      r[static_cast<std::size_t>(global)] -= theta[e];
+    }
+    Eigen::VectorXd out(rows);
+    for (std::int64_t i = 0; i < rows; ++i) out[i] = static_cast<double>(r[static_cast<std::size_t>(i)]);
+    return out;
+  }
+
+  //! (A A^T) restricted to the free edges' columns, lower triangle.
+  Eigen::SparseMatrix<double> normal_matrix(const std::vector<char>& fixed) const {
+    std::vector<Eigen::Triplet<double>> triplets;
+    triplets.reserve(6 * topo->edges.size());
+    for (std::size_t e = 0; e < topo->edges.size(); ++e) {
+      if (fixed[e]) continue;
+      const std::int64_t ra = topo->interior_index[topo->edges[e].a], rb = topo->interior_index[topo->edges[e].b];
+      triplets.emplace_back(global, global, 1.0);
+      for (const std::int64_t ri : {ra, rb}) {
+        if (ri < 0) continue;
+        triplets.emplace_back(ri, ri, 1.0);
+        triplets.emplace_back(global, ri, -1.0);
+      }
+      if (ra >= 0 && rb >= 0) triplets.emplace_back(std::max(ra, rb), std::min(ra, rb), 1.0);
+    }
+    Eigen::SparseMatrix<double> lower(rows, rows);
+    lower.setFromTriplets(triplets.begin(), triplets.end());
+    return lower;
+  }
+
+  //! theta += A^T lambda on the free edges.
+  void apply(const Eigen::VectorXd& lambda, const std::vector<char>& fixed, std::vector<double>& theta) const {
+    for (std::size_t e = 0; e < topo->edges.size(); ++e) {
+      if (fixed[e]) continue;
+      const std::int64_t ra = topo->interior_index[topo->edges[e].a], rb = topo->interior_index[topo->edges[e].b];
+      double d = lambda[global];
+      if (ra >= 0) d -= lambda[ra];
+      if (rb >= 0) d -= lambda[rb];
+      theta[e] += d;
+    }
+  }
+};
+
+constexpr int kRefinements = 3;  //!< extra residual solves: the constraint rows must hold to rounding
+
+//! Step 1: intersection angles closest to the 3D ones under the flatness constraints (see the header).
+Result<std::vector<double>> intersection_angles(const Chart& chart, const Topology& topo,
+                                                const std::vector<std::array<double, 3>>& angles,
+                                                double margin, RunContext& run) {
+  const std::size_t ne = topo.edges.size();
+  std::vector<double> target(ne, 0.0);
+  for (std::uint32_t f = 0; f < chart.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) target[topo.opposite[f][k]] += angles[f][k];
+  for (double& x : target) x = std::clamp(x, margin, kPi - margin);
+
+  const AngleConstraints constraints{&chart, &topo, topo.interior + 1, topo.interior};
+  std::vector<char> fixed(ne, 0);
+  std::vector<double> theta = target;
+  for (int round = 0; round < kMaxActiveSetRounds; ++round) {
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    for (std::size_t e = 0; e < ne; ++e)
+      if (!fixed[e]) theta[e] = target[e];  // least squares from the targets, fixed edges on their bounds
+    SparseSpdSolver solver;
+    UNFOLD_RETURN_IF_ERROR(solver.factor(constraints.normal_matrix(fixed)));
+    for (int step = 0; step <= kRefinements; ++step) {
+      auto lambda = solver.solve(constraints.residual(theta));
+      if (!lambda) return std::unexpected(lambda.error());
+      constraints.apply(*lambda, fixed, theta);
+    }
+    bool violated = false;
+    for (std::size_t e = 0; e < ne; ++e)
+      if (!fixed[e] && !(theta[e] >= margin && theta[e] <= kPi - margin)) {
+        theta[e] = std::clamp(theta[e], margin, kPi - margin);
+        fixed[e] = 1;
+        violated = true;
+      }
+    if (!violated) return theta;
+  }
+  return fail(Errc::unprocessable, "circle_patterns: no intersection angles within the bounds were found");
+}
+
+//! The angle of triangle `own` at the corner opposite interior edge e: the kite half-angle at its circle's
+//! centre, phi = atan2(sin theta, e^{-x} + cos theta) with x = rho_other - rho_own.
+double kite_angle(double x, double theta) { return std::atan2(std::sin(theta), std::exp(-x) + std::cos(theta)); }
+
+//! d phi / d x = sin theta / (2 (cosh x + cos theta)), the denominator written without cancellation.
+double kite_weight(double x, double theta) {
+  const double s = std::sinh(0.5 * x), c = std::cos(0.5 * theta);
+  return std::sin(theta) / (4.0 * (s * s + c * c));
+}
+
+struct Radii {
+  const Chart* chart = nullptr;
+  const Topology* topo = nullptr;
+  const std::vector<double>* theta = nullptr;
+  std::vector<double> constant;  //!< per triangle: pi minus its boundary edges' theta
+};
+
+//! The energy S(rho) and its gradient: pi - (angle sum) per triangle.
+struct Evaluation {
+  double energy = 0.0, magnitude = 0.0;
+  Eigen::VectorXd gradient;
+};
+
+Result<Evaluation> evaluate(const Radii& p, const std::vector<double>& rho, RunContext& run) {
+  Evaluation out;
+  const std::size_t nf = p.chart->triangles.size();
+  out.gradient = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nf));
+  for (std::size_t f = 0; f < nf; ++f) {
+    out.gradient[f] = p.constant[f];
+    out.energy += p.constant[f] * rho[f];
+    out.magnitude += std::abs(p.constant[f] * rho[f]);
+  }
+  for (std::size_t e = 0; e < p.topo->edges.size(); ++e) {
+    if (e % kCheckEvery == 0) UNFOLD_RETURN_IF_ERROR(run.check());
+    const Edge& edge = p.topo->edges[e];
+    if (edge.f1 == kNone) continue;
+    const double theta = (*p.theta)[e], x = rho[edge.f1] - rho[edge.f0];
+    const double term = -theta * rho[edge.f1] + param_detail::im_dilog(std::exp(x), kPi - theta);
+    out.energy += term;
+    out.magnitude += std::abs(term);
+    out.gradient[edge.f0] -= kite_angle(x, theta);
+    out.gradient[edge.f1] -= kite_angle(-x, theta);
+  }
+  return out;
+}
+
+//! Lower triangle of the energy's Hessian (a weighted Laplacian of the dual graph) without triangle 0.
+Eigen::SparseMatrix<double> hessian(const Radii& p, const std::vector<double>& rho) {
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(3 * p.topo->edges.size());
+  const auto unknown = [](std::uint32_t f) { return static_cast<std::int64_t>(f) - 1; };
+  for (std::size_t e = 0; e < p.topo->edges.size(); ++e) {
+    const Edge& edge = p.topo->edges[e];
+    if (edge.f1 == kNone) continue;
+    const double w = kite_weight(rho[edge.f1] - rho[edge.f0], (*p.theta)[e]);
+    const std::int64_t i = unknown(edge.f0), j = unknown(edge.f1);
+    if (i >= 0) triplets.emplace_back(i, i, w);
+    if (j >= 0) triplets.emplace_back(j, j, w);
+    if (i >= 0 && j >= 0) triplets.emplace_back(std::max(i, j), std::min(i, j), -w);
+  }
+  const auto n = static_cast<Eigen::Index>(p.chart->triangles.size() - 1);
+  Eigen::SparseMatrix<double> lower(n, n);
+  lower.setFromTriplets(triplets.begin(), triplets.end());
+  return lower;
+}
+
+double max_abs(const Eigen::VectorXd& g) { return g.size() ? g.cwiseAbs().maxCoeff() : 0.0; }
+
+//! Step 2: Newton on the radii from the 3D circumradii, triangle 0's radius held. Returns the iterations.
+Result<int> solve_radii(const Radii& p, std::vector<double>& rho, const CirclePatternsOptions& options,
+                        RunContext& run) {
+  auto state = evaluate(p, rho, run);
+  if (!state) return std::unexpected(state.error());
+  double error = max_abs(state->gradient);
+  SparseSpdSolver solver;
+  int iterations = 0;
+  std::vector<double> trial(rho.size());
+  while (error > options.tolerance && iterations < options.max_iterations) {
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    run.progress("circle_patterns", static_cast<double>(iterations) / options.max_iterations);
+    UNFOLD_RETURN_IF_ERROR(solver.factor(hessian(p, rho)));
+    const Eigen::VectorXd g = state->gradient.tail(state->gradient.size() - 1);
+    auto step = solver.solve(-g);
+    if (!step) return std::unexpected(step.error());
+    if (!step->allFinite()) return fail(Errc::unprocessable, "circle_patterns: the Newton step is not finite");
+    const double predicted = g.dot(*step);
+    bool accepted = false;
+    double t = 1.0;
+    for (int halving = 0; halving < kMaxHalvings && !accepted; ++halving, t *= 0.5) {
+      trial[0] = rho[0];
+      for (std::size_t f = 1; f < rho.size(); ++f) trial[f] = rho[f] + t * (*step)[static_cast<Eigen::Index>(f - 1)];
+      auto next = evaluate(p, trial, run);
+      if (!next) return std::unexpected(next.error());
+      const double change = next->energy - state->energy, next_error = max_abs(next->gradient);
+      const bool decreases = change <= kArmijo * t * predicted;
+      const bool flat = change <= kEnergyRounding * next->magnitude && next_error < error;
+      if (!std::isfinite(next->energy) || (!decreases && !flat)) continue;
+      rho.swap(trial);
+      *state = std::move(*next);
+      error = next_error;
+      accepted = true;
+    }
+    ++iterations;
+    if (!accepted) break;
+  }
+  if (error > std::sqrt(options.tolerance))
+    return fail(Errc::unprocessable,
+                "circle_patterns: the radii did not converge (angle-sum error " + std::to_string(error) + ")");
+  return iterations;
+}
+
+double circumradius_log(const Chart& chart, const Triangle& t) {
+  const Eigen::Vector3d a = chart.positions[t[1]] - chart.positions[t[0]],
+                        b = chart.positions[t[2]] - chart.positions[t[0]];
+  const double twice_area = a.cross(b).norm();
+  return std::log(a.norm() * b.norm() * (a - b).norm() / (2.0 * twice_area));
+}
+
+}  // namespace
+
+Result<ChartUv> circle_patterns(const Chart& chart, const CirclePatternsOptions& options, RunContext& run) {
+  UNFOLD_RETURN_IF_ERROR(param_detail::check_chart_input(chart, "circle_patterns"));
+  if (options.max_iterations < 0)
+    return fail(Errc::invalid_argument, "circle_patterns: max_iterations must be >= 0");
+  if (!(options.tolerance > 0.0)) return fail(Errc::invalid_argument, "circle_patterns: tolerance must be > 0");
+  if (!(options.min_angle > 0.0 && options.min_angle < 0.25 * kPi))
+    return fail(Errc::invalid_argument, "circle_patterns: min_angle must be in (0, pi/4)");
+  UNFOLD_RETURN_IF_ERROR(run.check());
+  if (chart.triangles.size() == 1) return param_detail::place_single_triangle(chart);
+
+  auto topo = build_topology(chart);
+  if (!topo) return std::unexpected(topo.error());
+  auto angles = corner_angles(chart);
+  if (!angles) return std::unexpected(angles.error());
+  auto theta = intersection_angles(chart, *topo, *angles, options.min_angle, run);
+  if (!theta) return std::unexpected(theta.error());
+
+  Radii p{&chart, &*topo, &*theta, std::vector<double>(chart.triangles.size(), kPi)};
+  for (std::size_t e = 0; e < topo->edges.size(); ++e)
+    if (topo->edges[e].f1 == kNone) p.constant[topo->edges[e].f0] -= (*theta)[e];
+  std::vector<double> rho(chart.triangles.size());
+  for (std::uint32_t f = 0; f < chart.triangles.size(); ++f) rho[f] = circumradius_log(chart, chart.triangles[f]);
+  auto iterations = solve_radii(p, rho, options, run);
+  if (!iterations) return std::unexpected(iterations.error());
+
+  // Step 3: the angle opposite each edge, then l = 2 r sin(angle opposite), edge k = (t[k], t[k+1]).
+  std::vector<std::array<double, 3>> lengths(chart.triangles.size());
+  double residual = 0.0;
+  for (std::uint32_t f = 0; f < chart.triangles.size(); ++f) {
+    double sum = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t e = topo->opposite[f][k];
+      const Edge& edge = topo->edges[e];
+      double angle = (*theta)[e];
+      if (edge.f1 != kNone) {
+        const std::uint32_t other = edge.f0 == f ? edge.f1 : edge.f0;
+        angle = kite_angle(rho[other] - rho[f], (*theta)[e]);
+      }
+      sum += angle;
+      lengths[f][(k + 1) % 3] = 2.0 * std::exp(rho[f]) * std::sin(angle);
+    }
+    residual = std::max(residual, std::abs(sum - kPi));
+  }
+  auto uv = layout_from_lengths(chart, lengths, run);
+  if (!uv) return std::unexpected(uv.error());
+  ChartUv out;
+  out.uv = std::move(*uv);
+  out.iterations = *iterations;
+  out.residual = residual;
+  if (options.preserve_area) param_detail::normalize_area(chart, out.uv);
+  for (const Eigen::Vector2d& q : out.uv)
+    if (!q.allFinite()) return fail(Errc::unprocessable, "circle_patterns: non-finite UVs");
+  return out;
+}
+
+}  // namespace unfold

@@ -1,0 +1,239 @@
+// Circle patterns against invariants recomputed from the output: no flips and interior angle sums of 2pi
+// in UV, strictly Delaunay planar and developable charts map to themselves, and on Delaunay discs the angle
+// distortion agrees with cetm's and LSCM's.
+#include "param/circle_patterns.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "metrics/metrics.h"
+#include "param/cetm.h"
+#include "param/chart_util.h"
+#include "param/lscm.h"
+#include "unfold_test_meshes.h"
+
+namespace unfold {
+namespace {
+
+using namespace test_meshes;
+
+ChartUv run_cp(const Chart& chart, CirclePatternsOptions options = {}) {
+  RunContext run;
+  auto uv = circle_patterns(chart, options, run);
+  EXPECT_TRUE(uv.has_value()) << (uv ? "" : uv.error().message);
+  return uv ? *uv : ChartUv{};
+}
+
+double qc_mean(const Chart& chart, const std::vector<Eigen::Vector2d>& uv) {
+  return check_chart(chart.positions, chart.triangles, uv).qc_mean;
+}
+
+//! An n x m patch of the equilateral lattice (unit edges scaled to width 1), interior vertices jittered by
+//! up to `jitter` edges: every edge strictly Delaunay (opposite angles sum to about 2pi/3).
+TriangleMesh lattice(int n, int m, double jitter) {
+  TriangleMesh mesh;
+  const double h = 1.0 / n;
+  for (int j = 0; j <= m; ++j)
+    for (int i = 0; i <= n; ++i) {
+      Eigen::Vector3d p((i + 0.5 * j) * h, j * h * std::sqrt(3.0) / 2, 0.0);
+      if (i > 0 && j > 0 && i < n && j < m) {
+        const auto v = static_cast<std::uint64_t>(j * (n + 1) + i);
+        p.x() += jitter * h * hash_unit(2 * v), p.y() += jitter * h * hash_unit(2 * v + 1);
+      }
+      mesh.positions.push_back(p);
+    }
+  auto id = [&](int i, int j) { return static_cast<VertexIndex>(j * (n + 1) + i); };
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < n; ++i) {
+      mesh.triangles.push_back({id(i, j), id(i + 1, j), id(i, j + 1)});
+      mesh.triangles.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return mesh;
+}
+
+//! The lattice turned so that its columns of vertices lie on lines x = const (every triangle spans two
+//! neighbouring columns), vertices jittered along their column only; then rolled onto a cylinder of radius
+//! r (radius 0: left flat). Each strip between two columns stays planar, so the chart is exactly developable.
+TriangleMesh column_lattice(int n, int m, double r) {
+  TriangleMesh mesh;
+  const double h = 1.0 / m, s = h * std::sqrt(3.0) / 2;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= m; ++j) {
+      double y = (j + 0.5 * (i % 2)) * h;
+      if (j > 0 && j < m) y += 0.1 * h * hash_unit(static_cast<std::uint64_t>(i * (m + 1) + j));
+      const double x = i * s;
+      mesh.positions.push_back(r > 0 ? Eigen::Vector3d(r * std::sin(x / r), y, r - r * std::cos(x / r))
+                                     : Eigen::Vector3d(x, y, 0.0));
+    }
+  auto id = [&](int i, int j) { return static_cast<VertexIndex>(i * (m + 1) + j); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const VertexIndex a0 = id(i, j), a1 = id(i, j + 1), b0 = id(i + 1, j), b1 = id(i + 1, j + 1);
+      if (i % 2 == 0) {  // column i + 1 sits half a step higher
+        mesh.triangles.push_back({a0, b0, a1});
+        mesh.triangles.push_back({a1, b0, b1});
+      } else {
+        mesh.triangles.push_back({a0, b0, b1});
+        mesh.triangles.push_back({a0, b1, a1});
+      }
+    }
+  return mesh;
+}
+
+//! The lattice lifted onto a sphere cap (z = sqrt(R^2 - |p - c|^2)) or a Gaussian bump: curved Delaunay discs.
+TriangleMesh cap_lattice(int n, double radius) {
+  TriangleMesh mesh = lattice(n, n, 0.1);
+  for (Eigen::Vector3d& p : mesh.positions) {
+    const double d2 = (p.head<2>() - Eigen::Vector2d(0.75, 0.43)).squaredNorm();
+    p.z() = std::sqrt(radius * radius - d2);
+  }
+  return mesh;
+}
+
+TriangleMesh bump_lattice(int n, double height) {
+  TriangleMesh mesh = lattice(n, n, 0.1);
+  for (Eigen::Vector3d& p : mesh.positions) {
+    const double d2 = (p.head<2>() - Eigen::Vector2d(0.75, 0.43)).squaredNorm();
+    p.z() = height * std::exp(-d2 / (2 * 0.15 * 0.15));
+  }
+  return mesh;
+}
+
+double max_interior_angle_error(const Chart& chart, const std::vector<Eigen::Vector2d>& uv) {
+  std::vector<double> sum(chart.positions.size(), 0.0);
+  for (const Triangle& t : chart.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2d a = uv[t[(k + 1) % 3]] - uv[t[k]], b = uv[t[(k + 2) % 3]] - uv[t[k]];
+      sum[t[k]] += std::atan2(std::abs(a.x() * b.y() - a.y() * b.x()), a.dot(b));
+    }
+  auto loop = param_detail::disc_boundary_loop(chart, "test");
+  EXPECT_TRUE(loop);
+  std::vector<char> boundary(chart.positions.size(), 0);
+  for (VertexIndex v : *loop) boundary[v] = 1;
+  double worst = 0.0;
+  for (VertexIndex v = 0; v < sum.size(); ++v)
+    if (!boundary[v]) worst = std::max(worst, std::abs(sum[v] - 2.0 * std::numbers::pi));
+  return worst;
+}
+
+TEST(CirclePatterns, PlanarDelaunayPatchMapsToItself) {
+  for (const TriangleMesh& mesh : {lattice(24, 20, 0.1), column_lattice(20, 12, 0.0)}) {
+    const Chart chart = to_chart(mesh);
+    const ChartUv uv = run_cp(chart);
+    EXPECT_NEAR(l2_stretch(chart, uv.uv), 1.0, 1e-6);
+    EXPECT_LT(edge_length_error(chart, uv.uv, 1.0), 1e-6);
+    EXPECT_LE(uv.residual, 1e-10);
+  }
+}
+
+TEST(CirclePatterns, RolledLatticeUnrollsIsometrically) {
+  const Chart chart = to_chart(column_lattice(20, 12, 0.4));
+  const ChartUv uv = run_cp(chart);
+  EXPECT_LT(edge_length_error(chart, uv.uv, 1.0), 1e-6);
+  EXPECT_NEAR(l2_stretch(chart, uv.uv), 1.0, 1e-6);
+}
+
+TEST(CirclePatterns, InteriorAngleSumsAreTwoPiAndNothingFlips) {
+  for (const TriangleMesh& mesh : {cap_lattice(20, 1.2), bump_lattice(24, 0.3), fixtures::hemisphere(10, 28),
+                                   jittered_hemisphere(10, 28, 0.02)}) {
+    const Chart chart = to_chart(mesh);
+    const ChartUv uv = run_cp(chart);
+    EXPECT_LE(uv.residual, 1e-10);
+    EXPECT_GE(uv.iterations, 1);
+    EXPECT_LT(max_interior_angle_error(chart, uv.uv), 1e-9);
+    EXPECT_EQ(count_flipped(chart, uv.uv), 0);
+  }
+}
+
+// On Delaunay discs circle patterns, cetm and LSCM are three discretizations of the same conformal map.
+TEST(CirclePatterns, AgreesWithCetmAndLscmOnDelaunayDiscs) {
+  for (const TriangleMesh& mesh : {cap_lattice(24, 1.2), bump_lattice(32, 0.3), fixtures::hemisphere(12, 32)}) {
+    const Chart chart = to_chart(mesh);
+    RunContext run;
+    auto l = lscm(chart, {}, run);
+    auto c = cetm(chart, {}, run);
+    ASSERT_TRUE(l && c);
+    const ChartUv uv = run_cp(chart);
+    const double cp = qc_mean(chart, uv.uv), ce = qc_mean(chart, c->uv), ls = qc_mean(chart, l->uv);
+    std::printf("circle_patterns qc %.5f, cetm %.5f, lscm %.5f (%zu triangles, %d iterations)\n", cp, ce, ls,
+                chart.triangles.size(), uv.iterations);
+    EXPECT_NEAR(cp, ce, 0.02 * ce);
+    EXPECT_NEAR(cp, ls, 0.02 * ls);
+    EXPECT_EQ(count_flipped(chart, uv.uv), 0);
+  }
+}
+
+TEST(CirclePatterns, CorpusHeadMatchesLscm) {
+  UNFOLD_REQUIRE_CORPUS_FILE("scans/spot_head_open.glb");
+  const std::optional<Chart> chart = corpus_disc("scans/spot_head_open.glb");
+  ASSERT_TRUE(chart);
+  RunContext run;
+  auto l = lscm(*chart, {}, run);
+  ASSERT_TRUE(l);
+  const ChartUv uv = run_cp(*chart);
+  const double a = qc_mean(*chart, uv.uv), b = qc_mean(*chart, l->uv);
+  std::printf("spot_head_open: circle_patterns qc %.5f, lscm qc %.5f, %d iterations, residual %.3g, flips %d\n",
+              a, b, uv.iterations, uv.residual, count_flipped(*chart, uv.uv));
+  EXPECT_NEAR(a, b, 0.02 * b);
+  EXPECT_LE(uv.residual, 1e-10);
+  EXPECT_EQ(count_flipped(*chart, uv.uv), 0);
+}
+
+TEST(CirclePatterns, SingleTriangleDeterminismAndErrors) {
+  Chart one;
+  one.positions = {{0, 0, 0}, {1, 2, 0.5}, {-1, 1, 2}};
+  one.triangles = {{0, 1, 2}};
+  EXPECT_LT(edge_length_error(one, run_cp(one).uv, 1.0), 1e-12);
+
+  const Chart chart = to_chart(cap_lattice(10, 1.2));
+  const ChartUv a = run_cp(chart), b = run_cp(chart);
+  for (std::size_t i = 0; i < a.uv.size(); ++i) EXPECT_EQ(a.uv[i], b.uv[i]);
+
+  RunContext run;
+  auto r = circle_patterns(to_chart(fixtures::cube(2)), {}, run);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::unprocessable);
+  r = circle_patterns(to_chart(annulus(6)), {}, run);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::unprocessable);
+  r = circle_patterns(Chart{}, {}, run);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::invalid_argument);
+  r = circle_patterns(chart, {.min_angle = 0.0}, run);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::invalid_argument);
+  Chart flat = to_chart(fixtures::grid_plane(4, 4));
+  flat.positions[6] = flat.positions[7];
+  r = circle_patterns(flat, {}, run);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::unprocessable);
+
+  RunContext cancelled;
+  cancelled.cancel();
+  r = circle_patterns(chart, {}, cancelled);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, Errc::cancelled);
+}
+
+TEST(CirclePatterns, DISABLED_MillionTriangleDisc) {
+  const Chart chart = to_chart(bump_lattice(708, 0.3));
+  RunContext run;
+  auto start = std::chrono::steady_clock::now();
+  auto l = lscm(chart, {}, run);
+  const double lscm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  start = std::chrono::steady_clock::now();
+  const ChartUv uv = run_cp(chart);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("circle_patterns: %zu triangles: %.2f s (lscm %.2f s), %d iterations, residual %.3g, qc %.5f "
+              "(lscm %.5f)\n",
+              chart.triangles.size(), s, lscm_s, uv.iterations, uv.residual, qc_mean(chart, uv.uv),
+              qc_mean(chart, l->uv));
+  EXPECT_EQ(count_flipped(chart, uv.uv), 0);
+}
+
+}  // namespace
+}  // namespace unfold
