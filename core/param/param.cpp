@@ -16,6 +16,8 @@ std::string_view method_name(const MethodOptions& options) {
         if constexpr (std::is_same_v<T, ScpOptions>) return "scp";
         if constexpr (std::is_same_v<T, ArapOptions>) return "arap";
         if constexpr (std::is_same_v<T, SlimOptions>) return "slim";
+        if constexpr (std::is_same_v<T, CetmOptions>) return "cetm";
+        if constexpr (std::is_same_v<T, CirclePatternsOptions>) return "circle_patterns";
       },
       options);
 }
@@ -28,8 +30,10 @@ Result<MethodOptions> method_from_name(std::string_view name) {
   if (name == "scp") return MethodOptions{ScpOptions{}};
   if (name == "arap") return MethodOptions{ArapOptions{}};
   if (name == "slim") return MethodOptions{SlimOptions{}};
+  if (name == "cetm") return MethodOptions{CetmOptions{}};
+  if (name == "circle_patterns") return MethodOptions{CirclePatternsOptions{}};
   return fail(Errc::invalid_argument, "unknown parameterization method '" + std::string(name) +
-                                          "' (known: lscm, tutte, floater, harmonic, scp, arap, slim)");
+                                          "' (known: lscm, tutte, floater, harmonic, scp, arap, slim, cetm, circle_patterns)");
 }
 
 bool fixes_boundary(const MethodOptions& options) {
@@ -48,6 +52,8 @@ Result<ChartUv> parameterize(const Chart& chart, const MethodOptions& options, R
         if constexpr (std::is_same_v<T, ScpOptions>) return scp(chart, o, run);
         if constexpr (std::is_same_v<T, ArapOptions>) return arap(chart, o, run);
         if constexpr (std::is_same_v<T, SlimOptions>) return slim(chart, o, run);
+        if constexpr (std::is_same_v<T, CetmOptions>) return cetm(chart, o, run);
+        if constexpr (std::is_same_v<T, CirclePatternsOptions>) return circle_patterns(chart, o, run);
       },
       options);
 }

@@ -9,6 +9,8 @@
 #include "common/run_context.h"
 #include "mesh/chart.h"
 #include "param/arap.h"
+#include "param/cetm.h"
+#include "param/circle_patterns.h"
 #include "param/floater.h"
 #include "param/harmonic.h"
 #include "param/lscm.h"
@@ -19,9 +21,10 @@
 namespace unfold {
 
 using MethodOptions = std::variant<LscmOptions, TutteOptions, FloaterOptions, HarmonicOptions, ScpOptions,
-                                   ArapOptions, SlimOptions>;
+                                   ArapOptions, SlimOptions, CetmOptions, CirclePatternsOptions>;
 
-//! The method's name as used in requests ("lscm", "tutte", "floater", "harmonic", "scp", "arap", "slim").
+//! The method's name as used in requests ("lscm", "tutte", "floater", "harmonic", "scp", "arap", "slim", "cetm",
+//! "circle_patterns").
 std::string_view method_name(const MethodOptions& options);
 
 //! Default options of the method with that name, or invalid_argument naming the known methods.

@@ -15,6 +15,7 @@
 #include "param/clausen.h"
 #include "param/layout_from_lengths.h"
 #include "param/lscm.h"
+#include "param/param.h"
 #include "unfold_test_meshes.h"
 
 namespace unfold {
@@ -228,6 +229,18 @@ TEST(Cetm, SingleTriangleDeterminismAndErrors) {
   r = cetm(chart, {}, cancelled);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, Errc::cancelled);
+}
+
+TEST(Cetm, RegisteredByName) {
+  auto options = method_from_name("cetm");
+  ASSERT_TRUE(options);
+  EXPECT_EQ(method_name(*options), "cetm");
+  EXPECT_FALSE(fixes_boundary(*options));
+  const Chart chart = to_chart(fixtures::cylinder_patch(12, 6, 1.0, 2.0, 1.0));
+  RunContext run;
+  auto uv = parameterize(chart, *options, run);
+  ASSERT_TRUE(uv) << uv.error().message;
+  EXPECT_EQ(count_flipped(chart, uv->uv), 0);
 }
 
 TEST(Cetm, DISABLED_MillionTriangleDisc) {

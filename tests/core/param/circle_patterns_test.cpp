@@ -14,6 +14,7 @@
 #include "param/cetm.h"
 #include "param/chart_util.h"
 #include "param/lscm.h"
+#include "param/param.h"
 #include "unfold_test_meshes.h"
 
 namespace unfold {
@@ -217,6 +218,18 @@ TEST(CirclePatterns, SingleTriangleDeterminismAndErrors) {
   r = circle_patterns(chart, {}, cancelled);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, Errc::cancelled);
+}
+
+TEST(CirclePatterns, RegisteredByName) {
+  auto options = method_from_name("circle_patterns");
+  ASSERT_TRUE(options);
+  EXPECT_EQ(method_name(*options), "circle_patterns");
+  EXPECT_FALSE(fixes_boundary(*options));
+  const Chart chart = to_chart(fixtures::cylinder_patch(12, 6, 1.0, 2.0, 1.0));
+  RunContext run;
+  auto uv = parameterize(chart, *options, run);
+  ASSERT_TRUE(uv) << uv.error().message;
+  EXPECT_EQ(count_flipped(chart, uv->uv), 0);
 }
 
 TEST(CirclePatterns, DISABLED_MillionTriangleDisc) {
