@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <string>
 
 namespace unfold {
 namespace {
 
-constexpr std::size_t kCheckEvery = 1 << 14;  //!< triangles placed between two polls of run.check()
+constexpr std::size_t kCheckEvery = 1 << 14;
+constexpr double kPi = std::numbers::pi;  //!< triangles placed between two polls of run.check()
 
 //! A directed edge of a triangle, sorted by its (from, to) key to find the twin across an edge.
 struct HalfEdge {
@@ -27,16 +29,23 @@ double twice_area(double a, double b, double c) {
   return p > 0.0 ? 0.5 * std::sqrt(p) : 0.0;
 }
 
-//! The third corner of the counter-clockwise triangle (pa, pb, x) with |pa - x| = la and |pb - x| = lb; l_ab is
-//! the metric length of the base, the direction comes from the placed points.
-Eigen::Vector2d apex(const Eigen::Vector2d& pa, const Eigen::Vector2d& pb, double lab, double la, double lb) {
-  Eigen::Vector2d e = pb - pa;
-  const double n = e.norm();
-  e = n > 0.0 ? Eigen::Vector2d(e / n) : Eigen::Vector2d(1.0, 0.0);
-  const double along = (lab * lab + la * la - lb * lb) / (2.0 * lab);
-  const double height = twice_area(lab, la, lb) / lab;
-  return pa + along * e + height * Eigen::Vector2d(-e.y(), e.x());
+//! The angle at corner k of a triangle with lengths l (edge k = corner k -> k+1), from the half-angle
+//! formula, accurate for needles and near-flat corners alike.
+double corner_angle(const std::array<double, 3>& l, int k) {
+  const double s = 0.5 * (l[0] + l[1] + l[2]);
+  const double opposite = s - l[(k + 1) % 3], b = s - l[k], c = s - l[(k + 2) % 3];
+  return 2.0 * std::atan2(std::sqrt(std::max(b * c, 0.0)), std::sqrt(std::max(s * opposite, 0.0)));
 }
+
+//! Direction (angle in UV) of edge k of a triangle whose edge 0 has direction phi0: turning left by
+//! pi - (interior angle) at each corner passed.
+double edge_direction(const std::array<double, 3>& l, double phi0, int k) {
+  double phi = phi0;
+  for (int j = 1; j <= k; ++j) phi += kPi - corner_angle(l, j);
+  return std::remainder(phi, 2.0 * kPi);
+}
+
+Eigen::Vector2d unit(double phi) { return Eigen::Vector2d(std::cos(phi), std::sin(phi)); }
 
 Status check_lengths(const Chart& chart, const std::vector<std::array<double, 3>>& lengths) {
   if (lengths.size() != chart.triangles.size())
@@ -85,31 +94,38 @@ Result<std::vector<Eigen::Vector2d>> layout_from_lengths(const Chart& chart,
   std::vector<std::uint32_t> queue;
   queue.reserve(chart.triangles.size());
 
+  // Every triangle's edge 0 direction: angles are propagated across edges, and each new vertex is placed
+  // from one placed vertex along its edge's direction. Rounding then grows linearly with the breadth-first
+  // depth; placing apexes from the two base positions instead amplifies it exponentially on large charts.
+  std::vector<double> phi0(chart.triangles.size(), 0.0);
   const Triangle& seed = chart.triangles.front();
   const std::array<double, 3>& ls = lengths.front();
   uv[seed[0]] = Eigen::Vector2d::Zero();
   uv[seed[1]] = Eigen::Vector2d(ls[0], 0.0);
-  uv[seed[2]] = apex(uv[seed[0]], uv[seed[1]], ls[0], ls[2], ls[1]);
+  uv[seed[2]] = uv[seed[1]] + ls[1] * unit(edge_direction(ls, 0.0, 1));
   placed[seed[0]] = placed[seed[1]] = placed[seed[2]] = 1;
   visited[0] = 1;
   queue.push_back(0);
 
   for (std::size_t head = 0; head < queue.size(); ++head) {
     if (head % kCheckEvery == 0) UNFOLD_RETURN_IF_ERROR(run.check());
-    const Triangle& t = chart.triangles[queue[head]];
+    const std::uint32_t f = queue[head];
+    const Triangle& t = chart.triangles[f];
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t g = twin_face(t[k], t[(k + 1) % 3]);
       if (g == kNone || visited[g]) continue;
       visited[g] = 1;
       queue.push_back(g);
-      // In g the shared edge runs t[k+1] -> t[k]; its corner c after that edge is the new vertex.
+      // In g the shared edge is edge c, running s[c] = t[k+1] -> s[c+1] = t[k], opposite to t's edge k.
       const Triangle& s = chart.triangles[g];
       int c = 0;
-      while (s[c] != t[(k + 1) % 3]) ++c;  // s[c] = t[k+1], s[c+1] = t[k], s[c+2] = the apex
-      const VertexIndex a = s[c], b = s[(c + 1) % 3], x = s[(c + 2) % 3];
-      if (placed[x]) continue;
+      while (s[c] != t[(k + 1) % 3]) ++c;
       const std::array<double, 3>& l = lengths[g];
-      uv[x] = apex(uv[a], uv[b], l[c], l[(c + 2) % 3], l[(c + 1) % 3]);
+      const double shared = std::remainder(edge_direction(lengths[f], phi0[f], k) + kPi, 2.0 * kPi);
+      phi0[g] = std::remainder(shared - edge_direction(l, 0.0, c), 2.0 * kPi);
+      const VertexIndex b = s[(c + 1) % 3], x = s[(c + 2) % 3];
+      if (placed[x]) continue;
+      uv[x] = uv[b] + l[(c + 1) % 3] * unit(edge_direction(l, phi0[g], (c + 1) % 3));
       placed[x] = 1;
     }
   }

@@ -138,8 +138,10 @@ TEST(Cetm, OutputIsADiscreteConformalChangeWithTheBoundaryKept) {
   EXPECT_GT(edge_length_error(chart, uv.uv, 1.0), 0.1);
 }
 
+// 51k triangles: large enough that a layout whose rounding grows exponentially with depth fails (placing
+// apexes from base positions gave relative errors of 2e-3 at 80k triangles).
 TEST(Cetm, LayoutIsConsistentWithTheMetric) {
-  const Chart chart = to_chart(gaussian_bump(24, 0.3));
+  const Chart chart = to_chart(gaussian_bump(160, 0.3));
   RunContext run;
   auto metric = cetm_metric(chart, {}, run);
   ASSERT_TRUE(metric) << metric.error().message;
@@ -153,6 +155,7 @@ TEST(Cetm, LayoutIsConsistentWithTheMetric) {
       worst = std::max(worst, std::abs(l - metric->lengths[f][k]) / metric->lengths[f][k]);
     }
   EXPECT_LT(worst, 1e-9);
+  EXPECT_EQ(count_flipped(chart, *uv), 0);
 }
 
 TEST(Cetm, PlanarPatchMapsToItselfUpToASimilarity) {
