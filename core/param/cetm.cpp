@@ -203,8 +203,8 @@ Result<CetmMetric> cetm_metric(const Chart& chart, const CetmOptions& options, R
     if (!accepted) break;  // no progress possible at this precision
   }
   out.residual = max_error;
-  if (max_error > std::sqrt(options.tolerance) && out.iterations < options.max_iterations)
-    return fail(Errc::unprocessable, "cetm: Newton stalled with an angle-sum error of " + std::to_string(max_error));
+  if (max_error > std::sqrt(options.tolerance))
+    return fail(Errc::unprocessable, "cetm: Newton did not converge (angle-sum error " + std::to_string(max_error) + ")");
   out.lengths.resize(chart.triangles.size());
   for (std::uint32_t f = 0; f < chart.triangles.size(); ++f) out.lengths[f] = scaled_lengths(p, out.u, f);
   return out;

@@ -16,8 +16,10 @@
 //! Guarantees: at convergence, interior angle sums are 2pi (so the layout is consistent: each edge has its
 //! metric length from both sides) and a planar or developable chart maps to itself isometrically (u = 0 is
 //! the solution). Does not guarantee: a flip-free or globally injective layout when the converged metric has
-//! triangles whose layout overlaps (the metric itself never has degenerate triangles); Newton can stop before
-//! `tolerance` on charts with needle triangles, reported through `residual`.
+//! triangles whose layout overlaps (the metric itself never has degenerate triangles); convergence on charts
+//! with needle triangles (Newton can stall there: an error, so the pipeline splits the chart).
+//! Cost: a few Newton steps (2-3 on smooth discs), each one CHOLMOD factorization of the interior cotangent
+//! Laplacian: 1M-triangle disc in 8.6 s against LSCM's 6.1 s on the same (loaded) machine.
 
 #include <array>
 #include <vector>
@@ -46,7 +48,8 @@ struct CetmMetric {
 };
 
 //! The Newton solve alone. unprocessable when the chart is not a disc, has a degenerate 3D triangle (no
-//! triangle inequality to start from), or Newton stalls with a residual above sqrt(tolerance).
+//! triangle inequality to start from), or Newton ends (stalled or out of iterations) with a residual above
+//! sqrt(tolerance); between tolerance and sqrt(tolerance) the result is returned with that residual.
 Result<CetmMetric> cetm_metric(const Chart& chart, const CetmOptions& options, RunContext& run);
 
 //! ChartUv::iterations are Newton steps, ChartUv::residual the final max angle-sum error (radians).

@@ -21,6 +21,9 @@
 //! no constraint. Does not guarantee: a solution when the clamped angles admit none (unprocessable), global
 //! injectivity of the boundary, or exactness on charts with non-Delaunay or cocircular (theta* = pi) edges,
 //! whose clamped angles are a small distortion of order min_angle.
+//! Cost: one SPD solve per active-set round (2-3 on smooth meshes) for the angles, then Newton on one radius
+//! per triangle (9-20 steps from the 3D circumradii, the first ones damped): a 1M-triangle disc takes ~25 s
+//! of CPU (74 s wall on the loaded test machine) against LSCM's 6 s.
 
 #include "common/result.h"
 #include "common/run_context.h"
