@@ -12,6 +12,7 @@
 
 #include "param/chart_util.h"
 #include "param/clausen.h"
+#include "param/intrinsic_delaunay.h"
 #include "param/layout_from_lengths.h"
 #include "param/sparse_solver.h"
 
@@ -76,15 +77,28 @@ Result<Topology> build_topology(const Chart& chart) {
   return topo;
 }
 
-//! The 3D corner angles of every triangle; unprocessable for a degenerate triangle.
-Result<std::vector<std::array<double, 3>>> corner_angles(const Chart& chart) {
-  std::vector<std::array<double, 3>> angles(chart.triangles.size());
-  for (std::uint32_t f = 0; f < chart.triangles.size(); ++f) {
-    const Triangle& t = chart.triangles[f];
+//! The 3D edge lengths of every triangle, edge k = (t[k], t[k+1]).
+std::vector<std::array<double, 3>> edge_lengths(const Chart& chart) {
+  std::vector<std::array<double, 3>> lengths(chart.triangles.size());
+  for (std::size_t f = 0; f < chart.triangles.size(); ++f)
     for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d a = chart.positions[t[(k + 1) % 3]] - chart.positions[t[k]],
-                            b = chart.positions[t[(k + 2) % 3]] - chart.positions[t[k]];
-      angles[f][k] = std::atan2(a.cross(b).norm(), a.dot(b));
+      const Triangle& t = chart.triangles[f];
+      lengths[f][k] = (chart.positions[t[(k + 1) % 3]] - chart.positions[t[k]]).norm();
+    }
+  return lengths;
+}
+
+//! The corner angles of every triangle from its lengths (half-angle formula, corner k faces edge k+1);
+//! unprocessable for a degenerate triangle.
+Result<std::vector<std::array<double, 3>>> corner_angles(const std::vector<std::array<double, 3>>& lengths) {
+  std::vector<std::array<double, 3>> angles(lengths.size());
+  for (std::size_t f = 0; f < lengths.size(); ++f) {
+    const std::array<double, 3>& l = lengths[f];
+    const double s = 0.5 * (l[0] + l[1] + l[2]);
+    for (int k = 0; k < 3; ++k) {
+      const double opposite = s - l[(k + 1) % 3], b = s - l[k], c = s - l[(k + 2) % 3];
+      angles[f][k] = opposite > 0.0 && b > 0.0 && c > 0.0 ? 2.0 * std::atan2(std::sqrt(b * c), std::sqrt(s * opposite))
+                                                          : 0.0;
       if (!(angles[f][k] > 0.0 && angles[f][k] < kPi))
         return fail(Errc::unprocessable, "circle_patterns: triangle " + std::to_string(f) + " is degenerate in 3D");
     }
@@ -297,11 +311,12 @@ Result<int> solve_radii(const Radii& p, std::vector<double>& rho, const CirclePa
   return iterations;
 }
 
-double circumradius_log(const Chart& chart, const Triangle& t) {
-  const Eigen::Vector3d a = chart.positions[t[1]] - chart.positions[t[0]],
-                        b = chart.positions[t[2]] - chart.positions[t[0]];
-  const double twice_area = a.cross(b).norm();
-  return std::log(a.norm() * b.norm() * (a - b).norm() / (2.0 * twice_area));
+//! log of the circumradius a b c / (4 area) of a triangle with lengths l (Kahan's stable Heron for the area).
+double circumradius_log(std::array<double, 3> l) {
+  std::sort(l.begin(), l.end());
+  const double c = l[0], b = l[1], a = l[2];
+  const double sixteen_area2 = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
+  return std::log(a * b * c / std::sqrt(sixteen_area2));
 }
 
 }  // namespace
@@ -316,25 +331,40 @@ Result<ChartUv> circle_patterns(const Chart& chart, const CirclePatternsOptions&
   UNFOLD_RETURN_IF_ERROR(run.check());
   if (chart.triangles.size() == 1) return param_detail::place_single_triangle(chart);
 
-  auto topo = build_topology(chart);
-  if (!topo) return std::unexpected(topo.error());
-  auto angles = corner_angles(chart);
+  UNFOLD_RETURN_IF_ERROR(param_detail::disc_boundary_loop(chart, "circle_patterns"));
+  std::vector<std::array<double, 3>> metric = edge_lengths(chart);
+  auto angles = corner_angles(metric);
   if (!angles) return std::unexpected(angles.error());
-  auto theta = intersection_angles(chart, *topo, *angles, options.min_angle, run);
+  // The circles live on the triangles of `work`: the chart's own, or its intrinsic Delaunay triangulation
+  // (same vertices, same metric). The UVs of its vertices are the chart's.
+  Chart work;
+  work.positions = chart.positions;
+  work.triangles = chart.triangles;
+  if (options.intrinsic_delaunay) {
+    auto idt = param_detail::intrinsic_delaunay(chart.triangles, metric, run);
+    if (!idt) return std::unexpected(idt.error());
+    work.triangles = std::move(idt->triangles);
+    metric = std::move(idt->lengths);
+    angles = corner_angles(metric);
+    if (!angles) return std::unexpected(angles.error());
+  }
+  auto topo = build_topology(work);
+  if (!topo) return std::unexpected(topo.error());
+  auto theta = intersection_angles(work, *topo, *angles, options.min_angle, run);
   if (!theta) return std::unexpected(theta.error());
 
-  Radii p{&chart, &*topo, &*theta, std::vector<double>(chart.triangles.size(), kPi)};
+  Radii p{&work, &*topo, &*theta, std::vector<double>(work.triangles.size(), kPi)};
   for (std::size_t e = 0; e < topo->edges.size(); ++e)
     if (topo->edges[e].f1 == kNone) p.constant[topo->edges[e].f0] -= (*theta)[e];
-  std::vector<double> rho(chart.triangles.size());
-  for (std::uint32_t f = 0; f < chart.triangles.size(); ++f) rho[f] = circumradius_log(chart, chart.triangles[f]);
+  std::vector<double> rho(work.triangles.size());
+  for (std::size_t f = 0; f < work.triangles.size(); ++f) rho[f] = circumradius_log(metric[f]);
   auto iterations = solve_radii(p, rho, options, run);
   if (!iterations) return std::unexpected(iterations.error());
 
   // Step 3: the angle opposite each edge, then l = 2 r sin(angle opposite), edge k = (t[k], t[k+1]).
-  std::vector<std::array<double, 3>> lengths(chart.triangles.size());
+  std::vector<std::array<double, 3>> lengths(work.triangles.size());
   double residual = 0.0;
-  for (std::uint32_t f = 0; f < chart.triangles.size(); ++f) {
+  for (std::uint32_t f = 0; f < work.triangles.size(); ++f) {
     double sum = 0.0;
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t e = topo->opposite[f][k];
@@ -349,7 +379,7 @@ Result<ChartUv> circle_patterns(const Chart& chart, const CirclePatternsOptions&
     }
     residual = std::max(residual, std::abs(sum - kPi));
   }
-  auto uv = layout_from_lengths(chart, lengths, run);
+  auto uv = layout_from_lengths(work, lengths, run);
   if (!uv) return std::unexpected(uv.error());
   ChartUv out;
   out.uv = std::move(*uv);

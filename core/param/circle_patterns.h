@@ -2,28 +2,31 @@
 //! Discrete conformal maps via circle patterns (Kharevych, Springborn & Schröder 2006). Every triangle gets
 //! a circle (in the plane: its circumcircle); two triangles sharing an edge e meet at an intersection angle
 //! theta_e (in 3D: the sum of the two angles opposite e, which is < pi exactly when e is Delaunay). Steps:
+//!  0. the chart's intrinsic Delaunay triangulation (intrinsic_delaunay.h: same vertices and metric, edges
+//!     flipped until Delaunay), so that no 3D angle sum is >= pi; steps 1-3 work on its triangles.
 //!  1. theta: the least-squares closest angles to the 3D ones subject to the flatness constraints, the kite
 //!     angles pi - theta_e summing to 2pi around every interior vertex, and sum theta = pi #triangles (the
 //!     radii problem below has a solution only then). Solved as one sparse SPD system (A A^T) lambda = r,
-//!     theta = theta* + A^T lambda. SIMPLIFICATION of the paper's bounded QP: the bounds
-//!     min_angle <= theta_e, pi - theta_e are enforced by clamping the targets and then by an active set that
-//!     only grows (an edge that leaves the bounds is fixed on its bound and the system re-solved); the paper
-//!     solves the QP with bounds exactly. Non-Delaunay edges (theta* >= pi) are the ones clamped.
+//!     theta = theta* + A^T lambda, with residual refinement. SIMPLIFICATION of the paper's bounded QP: the
+//!     bounds min_angle <= theta_e, pi - theta_e are enforced by clamping the targets and then by an active
+//!     set that only grows (an edge that leaves the bounds is fixed on its bound and the system re-solved);
+//!     the paper solves the QP with bounds exactly. After step 0 only nearly cocircular edges are clamped.
 //!  2. radii: rho = log r per triangle minimizes the paper's convex energy (Im Li2 terms), whose gradient is
 //!     pi minus the triangle's angle sum, the angle at the corner opposite an interior edge being the kite
 //!     half-angle phi(rho_other - rho_own, theta_e) and opposite a boundary edge theta_e itself. Newton with
-//!     a backtracking line search, one radius held fixed (the energy only sees differences).
-//!  3. layout: triangle angles from (rho, theta), lengths l_e = 2 r sin(angle opposite), layout_from_lengths.
+//!     a backtracking line search from the circumradii, one radius held fixed (the energy sees differences).
+//!  3. layout: triangle angles from (rho, theta), lengths l_e = 2 r sin(angle opposite), layout_from_lengths
+//!     of the (intrinsic) triangles; the chart's triangles take the UVs of their vertices.
 //!
-//! Guarantees: every triangle angle lies in (0, pi) by construction, so the converged metric has no
-//! degenerate or flipped triangle and the layout of a disc is flip-free; interior angle sums are 2pi; a
-//! planar chart whose edges are all strictly Delaunay maps to itself. Free boundary: boundary vertices have
-//! no constraint. Does not guarantee: a solution when the clamped angles admit none (unprocessable), global
-//! injectivity of the boundary, or exactness on charts with non-Delaunay or cocircular (theta* = pi) edges,
-//! whose clamped angles are a small distortion of order min_angle.
-//! Cost: one SPD solve per active-set round (2-3 on smooth meshes) for the angles, then Newton on one radius
-//! per triangle (9-20 steps from the 3D circumradii, the first ones damped): a 1M-triangle disc takes ~25 s
-//! of CPU (74 s wall on the loaded test machine) against LSCM's 6 s.
+//! Guarantees: every angle of the working triangles lies in (0, pi) by construction, so the converged metric
+//! has no degenerate or flipped triangle and its layout is flip-free; interior angle sums are 2pi; a planar
+//! chart maps to itself up to the clamping of nearly cocircular edges (L2 stretch 1 to 1e-6 on a jittered
+//! grid; exact when every kite angle exceeds min_angle). Free boundary: boundary vertices have no
+//! constraint. Does not guarantee: a solution when the clamped angles admit none (unprocessable), global
+//! injectivity of the boundary, or flip-free chart triangles where the intrinsic triangulation differs
+//! from the chart's (a chart triangle is then not a union of laid-out ones; on smooth charts none flipped).
+//! Cost: the flips, one SPD solve per active-set round (1-3) for the angles, then Newton on one radius per
+//! triangle (3-15 steps): see the report in cetm_test/circle_patterns_test for 1M-triangle timings.
 
 #include "common/result.h"
 #include "common/run_context.h"
@@ -39,10 +42,13 @@ struct CirclePatternsOptions {
   //! Stop when every triangle's angle sum is within this of pi (radians).
   double tolerance = 1e-10;
   //! Intersection angles and kite angles are kept at least this far from 0 (radians, in (0, pi/4)): the
-  //! margin from the degenerate kites of cocircular or non-Delaunay edges. Smaller is closer to the 3D angles
-  //! but makes the radii energy stiffer (spot_head_open: 1e-3 -> qc 1.0795 in 43 Newton steps, 1e-2 -> 1.0797
-  //! in 19, 1e-1 -> 1.0860 in 7).
-  double min_angle = 1e-2;
+  //! margin from the degenerate kites of nearly cocircular edges (and of non-Delaunay ones when
+  //! intrinsic_delaunay is off). Smaller keeps more of the 3D angles but makes the radii energy stiffer
+  //! (1e-6 fails to converge on a jittered hemisphere; 1e-2 leaves 1e-2 edge-length errors on a planar grid).
+  double min_angle = 1e-3;
+  //! Work on the chart's intrinsic Delaunay triangulation (same vertices and metric, edges flipped until
+  //! Delaunay) instead of its own triangles: without it, non-Delaunay edges are clamped and distort.
+  bool intrinsic_delaunay = true;
 };
 
 //! ChartUv::iterations are the radii's Newton steps, ChartUv::residual the final max |pi - angle sum| over

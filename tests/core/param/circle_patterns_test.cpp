@@ -8,10 +8,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numbers>
 
 #include "metrics/metrics.h"
 #include "param/cetm.h"
+#include "param/intrinsic_delaunay.h"
 #include "param/chart_util.h"
 #include "param/lscm.h"
 #include "param/param.h"
@@ -104,6 +106,16 @@ TriangleMesh bump_lattice(int n, double height) {
   return mesh;
 }
 
+//! The same bump over a jittered square grid: half of its diagonals are not Delaunay (clamped angles).
+TriangleMesh grid_bump(int n, double height) {
+  TriangleMesh mesh = jittered_grid(n, 0.15, 0.0);
+  for (Eigen::Vector3d& p : mesh.positions) {
+    const double d2 = (p.head<2>() - Eigen::Vector2d(0.5, 0.5)).squaredNorm();
+    p.z() = height * std::exp(-d2 / (2 * 0.15 * 0.15));
+  }
+  return mesh;
+}
+
 double max_interior_angle_error(const Chart& chart, const std::vector<Eigen::Vector2d>& uv) {
   std::vector<double> sum(chart.positions.size(), 0.0);
   for (const Triangle& t : chart.triangles)
@@ -129,6 +141,57 @@ TEST(CirclePatterns, PlanarDelaunayPatchMapsToItself) {
     EXPECT_LT(edge_length_error(chart, uv.uv, 1.0), 1e-6);
     EXPECT_LE(uv.residual, 1e-10);
   }
+  // The jittered grid has non-Delaunay diagonals (flipped intrinsically, then exact) and nearly cocircular
+  // quads, whose kite angles below min_angle are clamped: a small local error on those few edges only.
+  const Chart grid = to_chart(jittered_grid(30, 0.2, 0.0));
+  const ChartUv uv = run_cp(grid);
+  EXPECT_NEAR(l2_stretch(grid, uv.uv), 1.0, 1e-6);
+  EXPECT_LT(edge_length_error(grid, uv.uv, 1.0), 1e-3);
+  EXPECT_GT(edge_length_error(grid, run_cp(grid, {.min_angle = 1e-2}).uv, 1.0), edge_length_error(grid, uv.uv, 1.0));
+}
+
+// On a planar chart the intrinsic Delaunay triangulation is the planar one: every length is the distance of
+// its two vertices, and every interior edge is Delaunay.
+TEST(IntrinsicDelaunay, PlanarGridBecomesDelaunayWithTrueLengths) {
+  const Chart chart = to_chart(jittered_grid(20, 0.3, 0.0));
+  std::vector<std::array<double, 3>> lengths(chart.triangles.size());
+  for (std::size_t f = 0; f < chart.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      lengths[f][k] = (chart.positions[chart.triangles[f][(k + 1) % 3]] - chart.positions[chart.triangles[f][k]]).norm();
+  RunContext run;
+  auto idt = param_detail::intrinsic_delaunay(chart.triangles, lengths, run);
+  ASSERT_TRUE(idt) << idt.error().message;
+  EXPECT_GT(idt->flips, 20);
+  std::map<std::pair<VertexIndex, VertexIndex>, double> opposite;  // edge -> sum of its opposite angles
+  double worst_length = 0.0, area = 0.0;
+  for (std::size_t f = 0; f < idt->triangles.size(); ++f) {
+    const Triangle& t = idt->triangles[f];
+    const Eigen::Vector3d& p0 = chart.positions[t[0]];
+    area += 0.5 * (chart.positions[t[1]] - p0).cross(chart.positions[t[2]] - p0).z();  // signed: no fold
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = chart.positions[t[k]], b = chart.positions[t[(k + 1) % 3]],
+                            c = chart.positions[t[(k + 2) % 3]];
+      worst_length = std::max(worst_length, std::abs((b - a).norm() - idt->lengths[f][k]));
+      opposite[std::minmax(t[k], t[(k + 1) % 3])] += std::acos((a - c).normalized().dot((b - c).normalized()));
+    }
+  }
+  EXPECT_LT(worst_length, 1e-12);
+  EXPECT_NEAR(area, 1.0, 1e-12);
+  for (const auto& [edge, sum] : opposite) EXPECT_LE(sum, std::numbers::pi + 1e-9);
+}
+
+// Without the intrinsic Delaunay triangulation the clamped non-Delaunay edges distort: what it is for.
+TEST(CirclePatterns, IntrinsicDelaunayRemovesTheClampingDistortion) {
+  const Chart chart = to_chart(jittered_hemisphere(14, 36, 0.01));
+  const double with = qc_mean(chart, run_cp(chart).uv);
+  const double without = qc_mean(chart, run_cp(chart, {.intrinsic_delaunay = false}).uv);
+  RunContext run;
+  auto l = lscm(chart, {}, run);
+  ASSERT_TRUE(l);
+  const double ls = qc_mean(chart, l->uv);
+  std::printf("jittered hemisphere: qc %.5f with, %.5f without intrinsic Delaunay (lscm %.5f)\n", with, without, ls);
+  EXPECT_NEAR(with, ls, 0.005 * ls);
+  EXPECT_GT(without, with + 0.01);
 }
 
 TEST(CirclePatterns, RolledLatticeUnrollsIsometrically) {
@@ -150,9 +213,11 @@ TEST(CirclePatterns, InteriorAngleSumsAreTwoPiAndNothingFlips) {
   }
 }
 
-// On Delaunay discs circle patterns, cetm and LSCM are three discretizations of the same conformal map.
+// On Delaunay discs circle patterns, cetm and LSCM are three discretizations of the same conformal map; the
+// hemisphere (cocircular quads) and the jittered grid (non-Delaunay diagonals) are clamped but stay close.
 TEST(CirclePatterns, AgreesWithCetmAndLscmOnDelaunayDiscs) {
-  for (const TriangleMesh& mesh : {cap_lattice(24, 1.2), bump_lattice(32, 0.3), fixtures::hemisphere(12, 32)}) {
+  for (const TriangleMesh& mesh : {cap_lattice(24, 1.2), bump_lattice(32, 0.3), fixtures::hemisphere(12, 32),
+                                   jittered_hemisphere(14, 36, 0.01), grid_bump(32, 0.3)}) {
     const Chart chart = to_chart(mesh);
     RunContext run;
     auto l = lscm(chart, {}, run);
@@ -160,8 +225,10 @@ TEST(CirclePatterns, AgreesWithCetmAndLscmOnDelaunayDiscs) {
     ASSERT_TRUE(l && c);
     const ChartUv uv = run_cp(chart);
     const double cp = qc_mean(chart, uv.uv), ce = qc_mean(chart, c->uv), ls = qc_mean(chart, l->uv);
-    std::printf("circle_patterns qc %.5f, cetm %.5f, lscm %.5f (%zu triangles, %d iterations)\n", cp, ce, ls,
-                chart.triangles.size(), uv.iterations);
+    std::printf("circle_patterns qc %.5f, cetm %.5f, lscm %.5f; area distortion %.4f, %.4f, %.4f (%zu triangles, "
+                "%d iterations)\n",
+                cp, ce, ls, mean_abs_log_area_ratio(chart, uv.uv), mean_abs_log_area_ratio(chart, c->uv),
+                mean_abs_log_area_ratio(chart, l->uv), chart.triangles.size(), uv.iterations);
     EXPECT_NEAR(cp, ce, 0.02 * ce);
     EXPECT_NEAR(cp, ls, 0.02 * ls);
     EXPECT_EQ(count_flipped(chart, uv.uv), 0);
@@ -177,8 +244,10 @@ TEST(CirclePatterns, CorpusHeadMatchesLscm) {
   ASSERT_TRUE(l);
   const ChartUv uv = run_cp(*chart);
   const double a = qc_mean(*chart, uv.uv), b = qc_mean(*chart, l->uv);
-  std::printf("spot_head_open: circle_patterns qc %.5f, lscm qc %.5f, %d iterations, residual %.3g, flips %d\n",
-              a, b, uv.iterations, uv.residual, count_flipped(*chart, uv.uv));
+  std::printf("spot_head_open: circle_patterns qc %.5f, lscm qc %.5f, L2 %.4f (lscm %.4f), area distortion %.4f "
+              "(lscm %.4f), %d iterations, residual %.3g\n",
+              a, b, l2_stretch(*chart, uv.uv), l2_stretch(*chart, l->uv), mean_abs_log_area_ratio(*chart, uv.uv),
+              mean_abs_log_area_ratio(*chart, l->uv), uv.iterations, uv.residual);
   EXPECT_NEAR(a, b, 0.02 * b);
   EXPECT_LE(uv.residual, 1e-10);
   EXPECT_EQ(count_flipped(*chart, uv.uv), 0);
