@@ -129,24 +129,33 @@ struct AngleConstraints {
     return out;
   }
 
-  //! (A A^T) restricted to the free edges' columns, lower triangle.
-  Eigen::SparseMatrix<double> normal_matrix(const std::vector<char>& fixed) const {
+  //! (A A^T) restricted to the free edges' columns, split as [B c; c^T d]: B over the vertex rows (sparse,
+  //! lower triangle), c the coupling with the last row (dense), d its diagonal. Factoring B alone keeps the
+  //! dense row out of CHOLMOD (it made the 1M-triangle factorization several times slower).
+  struct Normal {
+    Eigen::SparseMatrix<double> vertex_block;
+    Eigen::VectorXd coupling;
+    double last = 0.0;
+  };
+  Normal normal_matrix(const std::vector<char>& fixed) const {
+    Normal n;
+    n.coupling = Eigen::VectorXd::Zero(global);
     std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(6 * topo->edges.size());
+    triplets.reserve(3 * topo->edges.size());
     for (std::size_t e = 0; e < topo->edges.size(); ++e) {
       if (fixed[e]) continue;
       const std::int64_t ra = topo->interior_index[topo->edges[e].a], rb = topo->interior_index[topo->edges[e].b];
-      triplets.emplace_back(global, global, 1.0);
+      n.last += 1.0;
       for (const std::int64_t ri : {ra, rb}) {
         if (ri < 0) continue;
         triplets.emplace_back(ri, ri, 1.0);
-        triplets.emplace_back(global, ri, -1.0);
+        n.coupling[ri] -= 1.0;
       }
       if (ra >= 0 && rb >= 0) triplets.emplace_back(std::max(ra, rb), std::min(ra, rb), 1.0);
     }
-    Eigen::SparseMatrix<double> lower(rows, rows);
-    lower.setFromTriplets(triplets.begin(), triplets.end());
-    return lower;
+    n.vertex_block.resize(global, global);
+    n.vertex_block.setFromTriplets(triplets.begin(), triplets.end());
+    return n;
   }
 
   //! theta += A^T lambda on the free edges.
@@ -181,12 +190,31 @@ Result<std::vector<double>> intersection_angles(const Chart& chart, const Topolo
     UNFOLD_RETURN_IF_ERROR(run.check());
     for (std::size_t e = 0; e < ne; ++e)
       if (!fixed[e]) theta[e] = target[e];  // least squares from the targets, fixed edges on their bounds
+    const AngleConstraints::Normal normal = constraints.normal_matrix(fixed);
+    // [B c; c^T d] lambda = r by the Schur complement of B: two solves with one factorization.
     SparseSpdSolver solver;
-    UNFOLD_RETURN_IF_ERROR(solver.factor(constraints.normal_matrix(fixed)));
+    Eigen::VectorXd y2 = Eigen::VectorXd::Zero(constraints.global);
+    if (constraints.global > 0) {
+      UNFOLD_RETURN_IF_ERROR(solver.factor(normal.vertex_block));
+      auto y = solver.solve(normal.coupling);
+      if (!y) return std::unexpected(y.error());
+      y2 = *y;
+    }
+    const double schur = normal.last - normal.coupling.dot(y2);
+    if (!(schur > 0.0)) return fail(Errc::unprocessable, "circle_patterns: the angle constraints are degenerate");
     for (int step = 0; step <= kRefinements; ++step) {
-      auto lambda = solver.solve(constraints.residual(theta));
-      if (!lambda) return std::unexpected(lambda.error());
-      constraints.apply(*lambda, fixed, theta);
+      const Eigen::VectorXd r = constraints.residual(theta);
+      Eigen::VectorXd lambda(constraints.rows);
+      Eigen::VectorXd y1 = Eigen::VectorXd::Zero(constraints.global);
+      if (constraints.global > 0) {
+        auto y = solver.solve(r.head(constraints.global));
+        if (!y) return std::unexpected(y.error());
+        y1 = *y;
+      }
+      const double last = (r[constraints.global] - normal.coupling.dot(y1)) / schur;
+      lambda.head(constraints.global) = y1 - last * y2;
+      lambda[constraints.global] = last;
+      constraints.apply(lambda, fixed, theta);
     }
     bool violated = false;
     for (std::size_t e = 0; e < ne; ++e)

@@ -25,8 +25,9 @@
 //! constraint. Does not guarantee: a solution when the clamped angles admit none (unprocessable), global
 //! injectivity of the boundary, or flip-free chart triangles where the intrinsic triangulation differs
 //! from the chart's (a chart triangle is then not a union of laid-out ones; on smooth charts none flipped).
-//! Cost: the flips, one SPD solve per active-set round (1-3) for the angles, then Newton on one radius per
-//! triangle (3-15 steps): see the report in cetm_test/circle_patterns_test for 1M-triangle timings.
+//! Cost: the flips, one SPD factorization per active-set round (1-3) for the angles, then Newton on one
+//! radius per triangle (3-15 steps). 1M-triangle bump: 25 s (flips 1.3 s, angles 7 s, radii 14 s in 3
+//! steps, layout 2 s) where LSCM took 9 s, on the same loaded 2-core machine.
 
 #include "common/result.h"
 #include "common/run_context.h"
