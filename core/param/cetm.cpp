@@ -1,12 +1,11 @@
 #include "param/cetm.h"
 
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
 #include <string>
-
-#include <Eigen/SparseCore>
 
 #include "param/chart_util.h"
 #include "param/clausen.h"
@@ -17,9 +16,10 @@ namespace unfold {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr int kMaxHalvings = 60;          //!< line-search halvings before a step is given up
-constexpr double kArmijo = 1e-4;          //!< sufficient decrease, as a fraction of the predicted decrease
-constexpr double kEnergyRounding = 1e-13; //!< energy changes below this (relative to its magnitude) are noise
+constexpr int kMaxHalvings = 60;  //!< line-search halvings before a step is given up
+constexpr double kArmijo = 1e-4;  //!< sufficient decrease, as a fraction of the predicted decrease
+constexpr double kEnergyRounding =
+    1e-13;  //!< energy changes below this (relative to its magnitude) are noise
 constexpr std::size_t kCheckEvery = 1 << 15;  //!< triangles between two polls of run.check()
 
 //! Angles and cotangents of one triangle from its edge lengths; corner k faces edge (k+1) % 3.
@@ -80,8 +80,10 @@ Result<State> evaluate(const Problem& p, const std::vector<double>& u, RunContex
     const TriangleAngles a = triangle_angles(l);
     if (!a.valid) return s;
     for (int k = 0; k < 3; ++k) {
-      const double log_opposite = p.log_length[f][(k + 1) % 3] + 0.5 * (u[t[(k + 1) % 3]] + u[t[(k + 2) % 3]]);
-      const double term = 2.0 * (a.angle[k] * log_opposite + param_detail::lobachevsky(a.angle[k])) - kPi * u[t[k]];
+      const double log_opposite =
+          p.log_length[f][(k + 1) % 3] + 0.5 * (u[t[(k + 1) % 3]] + u[t[(k + 2) % 3]]);
+      const double term =
+          2.0 * (a.angle[k] * log_opposite + param_detail::lobachevsky(a.angle[k])) - kPi * u[t[k]];
       s.energy += term;
       s.magnitude += std::abs(term);
       s.angle_sum[t[k]] += a.angle[k];
@@ -204,7 +206,8 @@ Result<CetmMetric> cetm_metric(const Chart& chart, const CetmOptions& options, R
   }
   out.residual = max_error;
   if (max_error > std::sqrt(options.tolerance))
-    return fail(Errc::unprocessable, "cetm: Newton did not converge (angle-sum error " + std::to_string(max_error) + ")");
+    return fail(Errc::unprocessable,
+                "cetm: Newton did not converge (angle-sum error " + std::to_string(max_error) + ")");
   out.lengths.resize(chart.triangles.size());
   for (std::uint32_t f = 0; f < chart.triangles.size(); ++f) out.lengths[f] = scaled_lengths(p, out.u, f);
   return out;

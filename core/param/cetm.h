@@ -41,10 +41,10 @@ struct CetmOptions {
 
 //! The flat metric before its layout: what cetm computes, exposed for tests and for other intrinsic methods.
 struct CetmMetric {
-  std::vector<double> u;                          //!< log scale factor per chart vertex (0 on the boundary)
-  std::vector<std::array<double, 3>> lengths;     //!< per triangle, length of edge (t[k], t[(k+1)%3])
-  int iterations = 0;                             //!< Newton steps taken
-  double residual = 0.0;                          //!< max |2pi - angle sum| over interior vertices
+  std::vector<double> u;                       //!< log scale factor per chart vertex (0 on the boundary)
+  std::vector<std::array<double, 3>> lengths;  //!< per triangle, length of edge (t[k], t[(k+1)%3])
+  int iterations = 0;                          //!< Newton steps taken
+  double residual = 0.0;                       //!< max |2pi - angle sum| over interior vertices
 };
 
 //! The Newton solve alone. unprocessable when the chart is not a disc, has a degenerate 3D triangle (no

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "param/cetm.h"
 #include "param/chart_util.h"
 #include "param/clausen.h"
 #include "param/intrinsic_delaunay.h"
@@ -20,10 +21,11 @@ namespace unfold {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr int kMaxActiveSetRounds = 30;   //!< re-solves of the angle system while edges leave their bounds
-constexpr int kMaxHalvings = 60;          //!< line-search halvings before a Newton step is given up
-constexpr double kArmijo = 1e-4;          //!< sufficient decrease, as a fraction of the predicted decrease
-constexpr double kEnergyRounding = 1e-13; //!< energy changes below this (relative to its magnitude) are noise
+constexpr int kMaxActiveSetRounds = 30;  //!< re-solves of the angle system while edges leave their bounds
+constexpr int kMaxHalvings = 60;         //!< line-search halvings before a Newton step is given up
+constexpr double kArmijo = 1e-4;         //!< sufficient decrease, as a fraction of the predicted decrease
+constexpr double kEnergyRounding =
+    1e-13;  //!< energy changes below this (relative to its magnitude) are noise
 constexpr std::size_t kCheckEvery = 1 << 15;  //!< edges between two polls of run.check()
 
 //! An undirected edge with the triangles on its two sides; f1 = kNone on the boundary.
@@ -36,11 +38,15 @@ struct Edge {
 struct Topology {
   std::vector<Edge> edges;
   std::vector<std::array<std::uint32_t, 3>> opposite;  //!< triangle corner k -> edge (t[k+1], t[k+2])
-  std::vector<std::int64_t> interior_index;            //!< interior vertex -> constraint row, else -1
-  std::int64_t interior = 0;
+  std::vector<std::int64_t> interior_index;            //!< constrained vertex -> constraint row, else -1
+  std::int64_t interior = 0;                           //!< constrained vertices (rows before the global one)
+  std::vector<double> angle_sum;                       //!< per constrained vertex: its target angle sum
+  std::vector<int> corners;                            //!< per vertex: triangles using it
+  bool free_boundary = true;  //!< boundary vertices unconstrained, plus the global row
 };
 
-Result<Topology> build_topology(const Chart& chart) {
+//! `boundary_sums`: empty for a free boundary, else the target angle sum of every vertex (interior ones 2pi).
+Result<Topology> build_topology(const Chart& chart, const std::vector<double>& boundary_sums) {
   auto loop = param_detail::disc_boundary_loop(chart, "circle_patterns");
   if (!loop) return std::unexpected(loop.error());
   struct Side {
@@ -55,9 +61,8 @@ Result<Topology> build_topology(const Chart& chart) {
       const std::uint64_t i = chart.triangles[f][(k + 1) % 3], j = chart.triangles[f][(k + 2) % 3];
       sides.push_back({i < j ? (i << 32) | j : (j << 32) | i, f, k});
     }
-  std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) {
-    return x.key != y.key ? x.key < y.key : x.face < y.face;
-  });
+  std::sort(sides.begin(), sides.end(),
+            [](const Side& x, const Side& y) { return x.key != y.key ? x.key < y.key : x.face < y.face; });
   Topology topo;
   topo.opposite.resize(chart.triangles.size());
   for (std::size_t s = 0; s < sides.size(); ++s) {
@@ -69,11 +74,20 @@ Result<Topology> build_topology(const Chart& chart) {
     }
     topo.opposite[sides[s].face][sides[s].corner] = static_cast<std::uint32_t>(topo.edges.size() - 1);
   }
-  std::vector<char> interior = param_detail::used_vertices(chart);
-  for (VertexIndex v : *loop) interior[v] = 0;
+  std::vector<char> constrained = param_detail::used_vertices(chart);
+  topo.free_boundary = boundary_sums.empty();
+  if (topo.free_boundary)
+    for (VertexIndex v : *loop) constrained[v] = 0;
   topo.interior_index.assign(chart.positions.size(), -1);
+  topo.angle_sum.assign(chart.positions.size(), 2.0 * kPi);
+  topo.corners.assign(chart.positions.size(), 0);
+  for (const Triangle& t : chart.triangles)
+    for (VertexIndex v : t) ++topo.corners[v];
   for (VertexIndex v = 0; v < chart.positions.size(); ++v)
-    if (interior[v]) topo.interior_index[v] = topo.interior++;
+    if (constrained[v]) {
+      topo.interior_index[v] = topo.interior++;
+      if (!topo.free_boundary) topo.angle_sum[v] = boundary_sums[v];
+    }
   return topo;
 }
 
@@ -97,17 +111,21 @@ Result<std::vector<std::array<double, 3>>> corner_angles(const std::vector<std::
     const double s = 0.5 * (l[0] + l[1] + l[2]);
     for (int k = 0; k < 3; ++k) {
       const double opposite = s - l[(k + 1) % 3], b = s - l[k], c = s - l[(k + 2) % 3];
-      angles[f][k] = opposite > 0.0 && b > 0.0 && c > 0.0 ? 2.0 * std::atan2(std::sqrt(b * c), std::sqrt(s * opposite))
-                                                          : 0.0;
+      angles[f][k] = opposite > 0.0 && b > 0.0 && c > 0.0
+                         ? 2.0 * std::atan2(std::sqrt(b * c), std::sqrt(s * opposite))
+                         : 0.0;
       if (!(angles[f][k] > 0.0 && angles[f][k] < kPi))
-        return fail(Errc::unprocessable, "circle_patterns: triangle " + std::to_string(f) + " is degenerate in 3D");
+        return fail(Errc::unprocessable,
+                    "circle_patterns: triangle " + std::to_string(f) + " is degenerate in 3D");
     }
   }
   return angles;
 }
 
-//! The constraints on theta: per interior vertex sum over its edges of (pi - theta) = 2pi, and a last row
-//! sum theta = pi #triangles. A's column for an edge: -1 in its interior endpoints' rows, +1 in the last.
+//! The constraints on theta. A vertex's angle sum is (#triangles at it) pi - sum of theta over its edges, so
+//! per constrained vertex: -sum_e theta_e = target - corners pi (interior: target 2pi); with a free boundary
+//! a last row sum theta = pi #triangles (implied by the vertex rows when every vertex is constrained). A's
+//! column for an edge: -1 in its constrained endpoints' rows, +1 in the last.
 struct AngleConstraints {
   const Chart* chart = nullptr;
   const Topology* topo = nullptr;
@@ -117,12 +135,15 @@ struct AngleConstraints {
   Eigen::VectorXd residual(const std::vector<double>& theta) const {
     std::vector<long double> r(static_cast<std::size_t>(rows), 0.0L);
     for (VertexIndex v = 0; v < chart->positions.size(); ++v)
-      if (topo->interior_index[v] >= 0) r[static_cast<std::size_t>(topo->interior_index[v])] = 2.0L * kPi;
-    r[static_cast<std::size_t>(global)] = static_cast<long double>(kPi) * chart->triangles.size();
+      if (topo->interior_index[v] >= 0)
+        r[static_cast<std::size_t>(topo->interior_index[v])] =
+            static_cast<long double>(topo->angle_sum[v]) - static_cast<long double>(kPi) * topo->corners[v];
+    if (topo->free_boundary)
+      r[static_cast<std::size_t>(global)] = static_cast<long double>(kPi) * chart->triangles.size();
     for (std::size_t e = 0; e < topo->edges.size(); ++e) {
       for (const VertexIndex v : {topo->edges[e].a, topo->edges[e].b})
-        if (topo->interior_index[v] >= 0) r[static_cast<std::size_t>(topo->interior_index[v])] -= kPi - theta[e];
-      r[static_cast<std::size_t>(global)] -= theta[e];
+        if (topo->interior_index[v] >= 0) r[static_cast<std::size_t>(topo->interior_index[v])] += theta[e];
+      if (topo->free_boundary) r[static_cast<std::size_t>(global)] -= theta[e];
     }
     Eigen::VectorXd out(rows);
     for (std::int64_t i = 0; i < rows; ++i) out[i] = static_cast<double>(r[static_cast<std::size_t>(i)]);
@@ -144,12 +165,13 @@ struct AngleConstraints {
     triplets.reserve(3 * topo->edges.size());
     for (std::size_t e = 0; e < topo->edges.size(); ++e) {
       if (fixed[e]) continue;
-      const std::int64_t ra = topo->interior_index[topo->edges[e].a], rb = topo->interior_index[topo->edges[e].b];
-      n.last += 1.0;
+      const std::int64_t ra = topo->interior_index[topo->edges[e].a],
+                         rb = topo->interior_index[topo->edges[e].b];
+      if (topo->free_boundary) n.last += 1.0;
       for (const std::int64_t ri : {ra, rb}) {
         if (ri < 0) continue;
         triplets.emplace_back(ri, ri, 1.0);
-        n.coupling[ri] -= 1.0;
+        if (topo->free_boundary) n.coupling[ri] -= 1.0;
       }
       if (ra >= 0 && rb >= 0) triplets.emplace_back(std::max(ra, rb), std::min(ra, rb), 1.0);
     }
@@ -159,10 +181,12 @@ struct AngleConstraints {
   }
 
   //! theta += A^T lambda on the free edges.
-  void apply(const Eigen::VectorXd& lambda, const std::vector<char>& fixed, std::vector<double>& theta) const {
+  void apply(const Eigen::VectorXd& lambda, const std::vector<char>& fixed,
+             std::vector<double>& theta) const {
     for (std::size_t e = 0; e < topo->edges.size(); ++e) {
       if (fixed[e]) continue;
-      const std::int64_t ra = topo->interior_index[topo->edges[e].a], rb = topo->interior_index[topo->edges[e].b];
+      const std::int64_t ra = topo->interior_index[topo->edges[e].a],
+                         rb = topo->interior_index[topo->edges[e].b];
       double d = lambda[global];
       if (ra >= 0) d -= lambda[ra];
       if (rb >= 0) d -= lambda[rb];
@@ -201,7 +225,8 @@ Result<std::vector<double>> intersection_angles(const Chart& chart, const Topolo
       y2 = *y;
     }
     const double schur = normal.last - normal.coupling.dot(y2);
-    if (!(schur > 0.0)) return fail(Errc::unprocessable, "circle_patterns: the angle constraints are degenerate");
+    if (topo.free_boundary && !(schur > 0.0))
+      return fail(Errc::unprocessable, "circle_patterns: the angle constraints are degenerate");
     for (int step = 0; step <= kRefinements; ++step) {
       const Eigen::VectorXd r = constraints.residual(theta);
       Eigen::VectorXd lambda(constraints.rows);
@@ -211,7 +236,8 @@ Result<std::vector<double>> intersection_angles(const Chart& chart, const Topolo
         if (!y) return std::unexpected(y.error());
         y1 = *y;
       }
-      const double last = (r[constraints.global] - normal.coupling.dot(y1)) / schur;
+      const double last =
+          topo.free_boundary ? (r[constraints.global] - normal.coupling.dot(y1)) / schur : 0.0;
       lambda.head(constraints.global) = y1 - last * y2;
       lambda[constraints.global] = last;
       constraints.apply(lambda, fixed, theta);
@@ -230,7 +256,9 @@ Result<std::vector<double>> intersection_angles(const Chart& chart, const Topolo
 
 //! The angle of triangle `own` at the corner opposite interior edge e: the kite half-angle at its circle's
 //! centre, phi = atan2(sin theta, e^{-x} + cos theta) with x = rho_other - rho_own.
-double kite_angle(double x, double theta) { return std::atan2(std::sin(theta), std::exp(-x) + std::cos(theta)); }
+double kite_angle(double x, double theta) {
+  return std::atan2(std::sin(theta), std::exp(-x) + std::cos(theta));
+}
 
 //! d phi / d x = sin theta / (2 (cosh x + cos theta)), the denominator written without cancellation.
 double kite_weight(double x, double theta) {
@@ -312,13 +340,15 @@ Result<int> solve_radii(const Radii& p, std::vector<double>& rho, const CirclePa
     const Eigen::VectorXd g = state->gradient.tail(state->gradient.size() - 1);
     auto step = solver.solve(-g);
     if (!step) return std::unexpected(step.error());
-    if (!step->allFinite()) return fail(Errc::unprocessable, "circle_patterns: the Newton step is not finite");
+    if (!step->allFinite())
+      return fail(Errc::unprocessable, "circle_patterns: the Newton step is not finite");
     const double predicted = g.dot(*step);
     bool accepted = false;
     double t = 1.0;
     for (int halving = 0; halving < kMaxHalvings && !accepted; ++halving, t *= 0.5) {
       trial[0] = rho[0];
-      for (std::size_t f = 1; f < rho.size(); ++f) trial[f] = rho[f] + t * (*step)[static_cast<Eigen::Index>(f - 1)];
+      for (std::size_t f = 1; f < rho.size(); ++f)
+        trial[f] = rho[f] + t * (*step)[static_cast<Eigen::Index>(f - 1)];
       auto next = evaluate(p, trial, run);
       if (!next) return std::unexpected(next.error());
       const double change = next->energy - state->energy, next_error = max_abs(next->gradient);
@@ -334,8 +364,8 @@ Result<int> solve_radii(const Radii& p, std::vector<double>& rho, const CirclePa
     if (!accepted) break;
   }
   if (error > std::sqrt(options.tolerance))
-    return fail(Errc::unprocessable,
-                "circle_patterns: the radii did not converge (angle-sum error " + std::to_string(error) + ")");
+    return fail(Errc::unprocessable, "circle_patterns: the radii did not converge (angle-sum error " +
+                                         std::to_string(error) + ")");
   return iterations;
 }
 
@@ -353,7 +383,8 @@ Result<ChartUv> circle_patterns(const Chart& chart, const CirclePatternsOptions&
   UNFOLD_RETURN_IF_ERROR(param_detail::check_chart_input(chart, "circle_patterns"));
   if (options.max_iterations < 0)
     return fail(Errc::invalid_argument, "circle_patterns: max_iterations must be >= 0");
-  if (!(options.tolerance > 0.0)) return fail(Errc::invalid_argument, "circle_patterns: tolerance must be > 0");
+  if (!(options.tolerance > 0.0))
+    return fail(Errc::invalid_argument, "circle_patterns: tolerance must be > 0");
   if (!(options.min_angle > 0.0 && options.min_angle < 0.25 * kPi))
     return fail(Errc::invalid_argument, "circle_patterns: min_angle must be in (0, pi/4)");
   UNFOLD_RETURN_IF_ERROR(run.check());
@@ -376,7 +407,18 @@ Result<ChartUv> circle_patterns(const Chart& chart, const CirclePatternsOptions&
     angles = corner_angles(metric);
     if (!angles) return std::unexpected(angles.error());
   }
-  auto topo = build_topology(work);
+  std::vector<double> boundary_sums;
+  if (options.boundary_from_cetm) {
+    auto flat = cetm_metric(chart, {.preserve_area = false}, run);
+    if (!flat) return std::unexpected(flat.error());
+    boundary_sums.assign(chart.positions.size(), 0.0);
+    for (std::size_t f = 0; f < chart.triangles.size(); ++f) {
+      auto a = corner_angles({flat->lengths[f]});
+      if (!a) return std::unexpected(a.error());
+      for (int k = 0; k < 3; ++k) boundary_sums[chart.triangles[f][k]] += (*a)[0][k];
+    }
+  }
+  auto topo = build_topology(work, boundary_sums);
   if (!topo) return std::unexpected(topo.error());
   auto theta = intersection_angles(work, *topo, *angles, options.min_angle, run);
   if (!theta) return std::unexpected(theta.error());

@@ -5,12 +5,14 @@
 //!  0. the chart's intrinsic Delaunay triangulation (intrinsic_delaunay.h: same vertices and metric, edges
 //!     flipped until Delaunay), so that no 3D angle sum is >= pi; steps 1-3 work on its triangles.
 //!  1. theta: the least-squares closest angles to the 3D ones subject to the flatness constraints, the kite
-//!     angles pi - theta_e summing to 2pi around every interior vertex, and sum theta = pi #triangles (the
-//!     radii problem below has a solution only then). Solved as one sparse SPD system (A A^T) lambda = r,
-//!     theta = theta* + A^T lambda, with residual refinement. SIMPLIFICATION of the paper's bounded QP: the
-//!     bounds min_angle <= theta_e, pi - theta_e are enforced by clamping the targets and then by an active
-//!     set that only grows (an edge that leaves the bounds is fixed on its bound and the system re-solved);
-//!     the paper solves the QP with bounds exactly. After step 0 only nearly cocircular edges are clamped.
+//!     angles pi - theta_e summing to 2pi around every interior vertex, and the boundary: by default every
+//!     boundary vertex's angle sum (a linear function of theta) set to that of cetm's flat metric, else
+//!     (free boundary) only sum theta = pi #triangles, without which the radii problem has no solution.
+//!     Solved as one sparse SPD system (A A^T) lambda = r, theta = theta* + A^T lambda, with residual
+//!     refinement. SIMPLIFICATION of the paper's bounded QP: the bounds min_angle <= theta_e, pi - theta_e
+//!     are enforced by clamping the targets and then by an active set that only grows (an edge that leaves
+//!     the bounds is fixed on its bound and the system re-solved); the paper solves the QP with bounds
+//!     exactly. After step 0 only nearly cocircular edges are clamped.
 //!  2. radii: rho = log r per triangle minimizes the paper's convex energy (Im Li2 terms), whose gradient is
 //!     pi minus the triangle's angle sum, the angle at the corner opposite an interior edge being the kite
 //!     half-angle phi(rho_other - rho_own, theta_e) and opposite a boundary edge theta_e itself. Newton with
@@ -21,13 +23,14 @@
 //! Guarantees: every angle of the working triangles lies in (0, pi) by construction, so the converged metric
 //! has no degenerate or flipped triangle and its layout is flip-free; interior angle sums are 2pi; a planar
 //! chart maps to itself up to the clamping of nearly cocircular edges (L2 stretch 1 to 1e-6 on a jittered
-//! grid; exact when every kite angle exceeds min_angle). Free boundary: boundary vertices have no
-//! constraint. Does not guarantee: a solution when the clamped angles admit none (unprocessable), global
-//! injectivity of the boundary, or flip-free chart triangles where the intrinsic triangulation differs
-//! from the chart's (a chart triangle is then not a union of laid-out ones; on smooth charts none flipped).
-//! Cost: the flips, one SPD factorization per active-set round (1-3) for the angles, then Newton on one
-//! radius per triangle (3-15 steps). 1M-triangle bump: 25 s (flips 1.3 s, angles 7 s, radii 14 s in 3
-//! steps, layout 2 s) where LSCM took 9 s, on the same loaded 2-core machine.
+//! grid; exact when every kite angle exceeds min_angle). Boundary: cetm's turning angles (so the map is close
+//! to cetm's: L2 within 1 % on scan charts), or free. Does not guarantee: a solution when the clamped angles
+//! admit none (unprocessable), global injectivity of the boundary, or flip-free chart triangles where the
+//! intrinsic triangulation differs from the chart's (a chart triangle is then not a union of laid-out ones;
+//! on smooth charts none flipped). Cost: one cetm solve (boundary), the flips, one SPD factorization per
+//! active-set round (1-3) for the angles, then Newton on one radius per triangle (3-15 steps). 1M-triangle
+//! bump: 25 s (flips 1.3 s, angles 7 s, radii 14 s in 3 steps, layout 2 s) where LSCM took 9 s, on the same
+//! loaded 2-core machine.
 
 #include "common/result.h"
 #include "common/run_context.h"
@@ -50,6 +53,11 @@ struct CirclePatternsOptions {
   //! Work on the chart's intrinsic Delaunay triangulation (same vertices and metric, edges flipped until
   //! Delaunay) instead of its own triangles: without it, non-Delaunay edges are clamped and distort.
   bool intrinsic_delaunay = true;
+  //! Prescribe every boundary vertex's angle sum from cetm's flat metric (the conformal map whose scale is 1
+  //! along the boundary) instead of leaving the boundary free. Free, the least-squares angles put the
+  //! curvature's turning wherever it changes theta least, which on irregular charts gives L2 stretch of
+  //! several times LSCM's; prescribed, the map follows cetm's boundary. Costs one cetm solve.
+  bool boundary_from_cetm = true;
 };
 
 //! ChartUv::iterations are the radii's Newton steps, ChartUv::residual the final max |pi - angle sum| over

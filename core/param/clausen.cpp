@@ -13,8 +13,12 @@ constexpr int kTerms = 30;  //!< series terms: (theta / 2pi)^2 <= 1/4 on [0, pi]
 std::array<double, kTerms + 1> series_coefficients() {
   constexpr double pi = std::numbers::pi;
   std::array<double, kTerms + 1> c{};
-  const double closed[6] = {0, std::pow(pi, 2) / 6, std::pow(pi, 4) / 90, std::pow(pi, 6) / 945,
-                            std::pow(pi, 8) / 9450, std::pow(pi, 10) / 93555};
+  const double closed[6] = {0,
+                            std::pow(pi, 2) / 6,
+                            std::pow(pi, 4) / 90,
+                            std::pow(pi, 6) / 945,
+                            std::pow(pi, 8) / 9450,
+                            std::pow(pi, 10) / 93555};
   for (int k = 1; k <= kTerms; ++k) {
     double zeta = 0.0;
     if (k <= 5) {
@@ -50,10 +54,11 @@ double clausen2(double theta) {
 double lobachevsky(double x) { return 0.5 * clausen2(2.0 * x); }
 
 double im_dilog(double r, double alpha) {
-  // Kummer's formula: Im Li2(r e^{ia}) = w ln r + (Cl2(2a) + Cl2(2w) - Cl2(2a + 2w)) / 2 with w = -arg(1 - r e^{ia}),
-  // the angle at 1 of the triangle (0, 1, r e^{ia}); no branch cut for alpha in (0, pi).
+  // Kummer's formula: Im Li2(r e^{ia}) = w ln r + (Cl2(2a) + Cl2(2w) - Cl2(2a + 2w)) / 2 with w = -arg(1 - r
+  // e^{ia}), the angle at 1 of the triangle (0, 1, r e^{ia}); no branch cut for alpha in (0, pi).
   const double w = std::atan2(r * std::sin(alpha), 1.0 - r * std::cos(alpha));
-  return w * std::log(r) + 0.5 * (clausen2(2.0 * alpha) + clausen2(2.0 * w) - clausen2(2.0 * alpha + 2.0 * w));
+  return w * std::log(r) +
+         0.5 * (clausen2(2.0 * alpha) + clausen2(2.0 * w) - clausen2(2.0 * alpha + 2.0 * w));
 }
 
 }  // namespace unfold::param_detail

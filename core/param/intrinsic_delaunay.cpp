@@ -1,24 +1,24 @@
 #include "param/intrinsic_delaunay.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
 #include <set>
 
-#include <Eigen/Core>
-
 namespace unfold::param_detail {
 namespace {
 
-constexpr double kDelaunaySlack = 1e-12;     //!< opposite angles may exceed pi by this before a flip
-constexpr std::size_t kCheckEvery = 1 << 14; //!< edge checks between two polls of run.check()
+constexpr double kDelaunaySlack = 1e-12;      //!< opposite angles may exceed pi by this before a flip
+constexpr std::size_t kCheckEvery = 1 << 14;  //!< edge checks between two polls of run.check()
 
 std::uint64_t undirected(VertexIndex a, VertexIndex b) {
   return a < b ? (std::uint64_t{a} << 32) | b : (std::uint64_t{b} << 32) | a;
 }
 
-//! The angle at corner k of a triangle with lengths l (edge k = corner k -> k+1), from the half-angle formula.
+//! The angle at corner k of a triangle with lengths l (edge k = corner k -> k+1), from the half-angle
+//! formula.
 double corner_angle(const std::array<double, 3>& l, int k) {
   const double s = 0.5 * (l[0] + l[1] + l[2]);
   const double opposite = s - l[(k + 1) % 3], b = s - l[k], c = s - l[(k + 2) % 3];
@@ -87,7 +87,8 @@ bool flip(Mesh& m, std::uint32_t h) {
 }  // namespace
 
 Result<IntrinsicTriangulation> intrinsic_delaunay(std::vector<Triangle> triangles,
-                                                  std::vector<std::array<double, 3>> lengths, RunContext& run) {
+                                                  std::vector<std::array<double, 3>> lengths,
+                                                  RunContext& run) {
   if (lengths.size() != triangles.size())
     return fail(Errc::invalid_argument, "intrinsic_delaunay: one length triple per triangle is required");
   Mesh m{std::move(triangles), std::move(lengths), {}, {}};

@@ -25,6 +25,7 @@ struct IntrinsicTriangulation {
 //! Preconditions: `triangles` is a consistently oriented manifold with lengths satisfying the triangle
 //! inequality (unprocessable when a half-edge repeats).
 Result<IntrinsicTriangulation> intrinsic_delaunay(std::vector<Triangle> triangles,
-                                                  std::vector<std::array<double, 3>> lengths, RunContext& run);
+                                                  std::vector<std::array<double, 3>> lengths,
+                                                  RunContext& run);
 
 }  // namespace unfold::param_detail

@@ -52,8 +52,10 @@ Status check_lengths(const Chart& chart, const std::vector<std::array<double, 3>
     return fail(Errc::invalid_argument, "layout: one length triple per triangle is required");
   for (const std::array<double, 3>& l : lengths) {
     for (double x : l)
-      if (!std::isfinite(x) || !(x > 0.0)) return fail(Errc::unprocessable, "layout: a non-positive edge length");
-    if (!(l[0] < l[1] + l[2] && l[1] < l[2] + l[0] && l[2] < l[0] + l[1]) || !(twice_area(l[0], l[1], l[2]) > 0.0))
+      if (!std::isfinite(x) || !(x > 0.0))
+        return fail(Errc::unprocessable, "layout: a non-positive edge length");
+    if (!(l[0] < l[1] + l[2] && l[1] < l[2] + l[0] && l[2] < l[0] + l[1]) ||
+        !(twice_area(l[0], l[1], l[2]) > 0.0))
       return fail(Errc::unprocessable, "layout: edge lengths violate the triangle inequality");
   }
   return {};
@@ -62,8 +64,8 @@ Status check_lengths(const Chart& chart, const std::vector<std::array<double, 3>
 }  // namespace
 
 Result<std::vector<Eigen::Vector2d>> layout_from_lengths(const Chart& chart,
-                                                          const std::vector<std::array<double, 3>>& lengths,
-                                                          RunContext& run) {
+                                                         const std::vector<std::array<double, 3>>& lengths,
+                                                         RunContext& run) {
   if (chart.triangles.empty()) return fail(Errc::invalid_argument, "layout: the chart has no triangles");
   const std::size_t n = chart.positions.size();
   for (const Triangle& t : chart.triangles)
@@ -76,8 +78,9 @@ Result<std::vector<Eigen::Vector2d>> layout_from_lengths(const Chart& chart,
   for (std::uint32_t f = 0; f < chart.triangles.size(); ++f)
     for (int k = 0; k < 3; ++k)
       half_edges.push_back({key_of(chart.triangles[f][k], chart.triangles[f][(k + 1) % 3]), f});
-  std::sort(half_edges.begin(), half_edges.end(),
-            [](const HalfEdge& a, const HalfEdge& b) { return a.key != b.key ? a.key < b.key : a.face < b.face; });
+  std::sort(half_edges.begin(), half_edges.end(), [](const HalfEdge& a, const HalfEdge& b) {
+    return a.key != b.key ? a.key < b.key : a.face < b.face;
+  });
   for (std::size_t i = 1; i < half_edges.size(); ++i)
     if (half_edges[i].key == half_edges[i - 1].key)
       return fail(Errc::unprocessable, "layout: a non-manifold or inconsistently oriented edge");

@@ -10,10 +10,9 @@
 //! succeeds but edges reached by two routes disagree. Used by the intrinsic methods (cetm, circle_patterns),
 //! which compute lengths first and coordinates last.
 
+#include <Eigen/Core>
 #include <array>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "common/result.h"
 #include "common/run_context.h"
@@ -27,7 +26,7 @@ namespace unfold {
 //! triangle inequality strictly (unprocessable otherwise), indices in range, the triangles edge-connected
 //! and manifold (a disc or any orientable connected surface piece; unprocessable otherwise).
 Result<std::vector<Eigen::Vector2d>> layout_from_lengths(const Chart& chart,
-                                                          const std::vector<std::array<double, 3>>& lengths,
-                                                          RunContext& run);
+                                                         const std::vector<std::array<double, 3>>& lengths,
+                                                         RunContext& run);
 
 }  // namespace unfold

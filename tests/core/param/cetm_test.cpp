@@ -117,8 +117,8 @@ TEST(Clausen, MatchesKnownValuesAndDerivatives) {
 }
 
 TEST(Cetm, InteriorAngleSumsAreTwoPiInTheOutput) {
-  for (const TriangleMesh& mesh : {fixtures::hemisphere(10, 28), jittered_hemisphere(10, 28, 0.02),
-                                   gaussian_bump(24, 0.3)}) {
+  for (const TriangleMesh& mesh :
+       {fixtures::hemisphere(10, 28), jittered_hemisphere(10, 28, 0.02), gaussian_bump(24, 0.3)}) {
     const Chart chart = to_chart(mesh);
     const ChartUv uv = run_cetm(chart);
     EXPECT_LE(uv.residual, 1e-10);
@@ -174,8 +174,8 @@ TEST(Cetm, CylinderPatchUnrollsIsometrically) {
 }
 
 TEST(Cetm, AngleDistortionMatchesLscmOnSmoothDiscs) {
-  for (const TriangleMesh& mesh : {fixtures::hemisphere(12, 32), jittered_hemisphere(14, 36, 0.01),
-                                   gaussian_bump(32, 0.3)}) {
+  for (const TriangleMesh& mesh :
+       {fixtures::hemisphere(12, 32), jittered_hemisphere(14, 36, 0.01), gaussian_bump(32, 0.3)}) {
     const Chart chart = to_chart(mesh);
     const ChartUv uv = run_cetm(chart);
     const double a = qc_mean(chart, uv.uv), b = lscm_qc(chart);
@@ -255,9 +255,10 @@ TEST(Cetm, DISABLED_MillionTriangleDisc) {
   start = std::chrono::steady_clock::now();
   const ChartUv uv = run_cetm(chart);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("cetm: %zu triangles: %.2f s (lscm %.2f s), %d iterations, residual %.3g, qc %.5f (lscm %.5f)\n",
-              chart.triangles.size(), s, lscm_s, uv.iterations, uv.residual, qc_mean(chart, uv.uv),
-              qc_mean(chart, l->uv));
+  std::printf(
+      "cetm: %zu triangles: %.2f s (lscm %.2f s), %d iterations, residual %.3g, qc %.5f (lscm %.5f)\n",
+      chart.triangles.size(), s, lscm_s, uv.iterations, uv.residual, qc_mean(chart, uv.uv),
+      qc_mean(chart, l->uv));
   EXPECT_EQ(count_flipped(chart, uv.uv), 0);
 }
 

@@ -11,12 +11,15 @@
 #include <map>
 #include <numbers>
 
+#include "io/scene.h"
+#include "mesh/topology.h"
 #include "metrics/metrics.h"
 #include "param/cetm.h"
-#include "param/intrinsic_delaunay.h"
 #include "param/chart_util.h"
+#include "param/intrinsic_delaunay.h"
 #include "param/lscm.h"
 #include "param/param.h"
+#include "segment/segment.h"
 #include "unfold_test_meshes.h"
 
 namespace unfold {
@@ -87,7 +90,8 @@ TriangleMesh column_lattice(int n, int m, double r) {
   return mesh;
 }
 
-//! The lattice lifted onto a sphere cap (z = sqrt(R^2 - |p - c|^2)) or a Gaussian bump: curved Delaunay discs.
+//! The lattice lifted onto a sphere cap (z = sqrt(R^2 - |p - c|^2)) or a Gaussian bump: curved Delaunay
+//! discs.
 TriangleMesh cap_lattice(int n, double radius) {
   TriangleMesh mesh = lattice(n, n, 0.1);
   for (Eigen::Vector3d& p : mesh.positions) {
@@ -147,7 +151,8 @@ TEST(CirclePatterns, PlanarDelaunayPatchMapsToItself) {
   const ChartUv uv = run_cp(grid);
   EXPECT_NEAR(l2_stretch(grid, uv.uv), 1.0, 1e-6);
   EXPECT_LT(edge_length_error(grid, uv.uv, 1.0), 1e-3);
-  EXPECT_GT(edge_length_error(grid, run_cp(grid, {.min_angle = 1e-2}).uv, 1.0), edge_length_error(grid, uv.uv, 1.0));
+  EXPECT_GT(edge_length_error(grid, run_cp(grid, {.min_angle = 1e-2}).uv, 1.0),
+            edge_length_error(grid, uv.uv, 1.0));
 }
 
 // On a planar chart the intrinsic Delaunay triangulation is the planar one: every length is the distance of
@@ -157,7 +162,8 @@ TEST(IntrinsicDelaunay, PlanarGridBecomesDelaunayWithTrueLengths) {
   std::vector<std::array<double, 3>> lengths(chart.triangles.size());
   for (std::size_t f = 0; f < chart.triangles.size(); ++f)
     for (int k = 0; k < 3; ++k)
-      lengths[f][k] = (chart.positions[chart.triangles[f][(k + 1) % 3]] - chart.positions[chart.triangles[f][k]]).norm();
+      lengths[f][k] =
+          (chart.positions[chart.triangles[f][(k + 1) % 3]] - chart.positions[chart.triangles[f][k]]).norm();
   RunContext run;
   auto idt = param_detail::intrinsic_delaunay(chart.triangles, lengths, run);
   ASSERT_TRUE(idt) << idt.error().message;
@@ -172,7 +178,8 @@ TEST(IntrinsicDelaunay, PlanarGridBecomesDelaunayWithTrueLengths) {
       const Eigen::Vector3d a = chart.positions[t[k]], b = chart.positions[t[(k + 1) % 3]],
                             c = chart.positions[t[(k + 2) % 3]];
       worst_length = std::max(worst_length, std::abs((b - a).norm() - idt->lengths[f][k]));
-      opposite[std::minmax(t[k], t[(k + 1) % 3])] += std::acos((a - c).normalized().dot((b - c).normalized()));
+      opposite[std::minmax(t[k], t[(k + 1) % 3])] +=
+          std::acos((a - c).normalized().dot((b - c).normalized()));
     }
   }
   EXPECT_LT(worst_length, 1e-12);
@@ -189,7 +196,8 @@ TEST(CirclePatterns, IntrinsicDelaunayRemovesTheClampingDistortion) {
   auto l = lscm(chart, {}, run);
   ASSERT_TRUE(l);
   const double ls = qc_mean(chart, l->uv);
-  std::printf("jittered hemisphere: qc %.5f with, %.5f without intrinsic Delaunay (lscm %.5f)\n", with, without, ls);
+  std::printf("jittered hemisphere: qc %.5f with, %.5f without intrinsic Delaunay (lscm %.5f)\n", with,
+              without, ls);
   EXPECT_NEAR(with, ls, 0.005 * ls);
   EXPECT_GT(without, with + 0.01);
 }
@@ -225,10 +233,11 @@ TEST(CirclePatterns, AgreesWithCetmAndLscmOnDelaunayDiscs) {
     ASSERT_TRUE(l && c);
     const ChartUv uv = run_cp(chart);
     const double cp = qc_mean(chart, uv.uv), ce = qc_mean(chart, c->uv), ls = qc_mean(chart, l->uv);
-    std::printf("circle_patterns qc %.5f, cetm %.5f, lscm %.5f; area distortion %.4f, %.4f, %.4f (%zu triangles, "
-                "%d iterations)\n",
-                cp, ce, ls, mean_abs_log_area_ratio(chart, uv.uv), mean_abs_log_area_ratio(chart, c->uv),
-                mean_abs_log_area_ratio(chart, l->uv), chart.triangles.size(), uv.iterations);
+    std::printf(
+        "circle_patterns qc %.5f, cetm %.5f, lscm %.5f; area distortion %.4f, %.4f, %.4f (%zu triangles, "
+        "%d iterations)\n",
+        cp, ce, ls, mean_abs_log_area_ratio(chart, uv.uv), mean_abs_log_area_ratio(chart, c->uv),
+        mean_abs_log_area_ratio(chart, l->uv), chart.triangles.size(), uv.iterations);
     EXPECT_NEAR(cp, ce, 0.02 * ce);
     EXPECT_NEAR(cp, ls, 0.02 * ls);
     EXPECT_EQ(count_flipped(chart, uv.uv), 0);
@@ -244,13 +253,45 @@ TEST(CirclePatterns, CorpusHeadMatchesLscm) {
   ASSERT_TRUE(l);
   const ChartUv uv = run_cp(*chart);
   const double a = qc_mean(*chart, uv.uv), b = qc_mean(*chart, l->uv);
-  std::printf("spot_head_open: circle_patterns qc %.5f, lscm qc %.5f, L2 %.4f (lscm %.4f), area distortion %.4f "
-              "(lscm %.4f), %d iterations, residual %.3g\n",
-              a, b, l2_stretch(*chart, uv.uv), l2_stretch(*chart, l->uv), mean_abs_log_area_ratio(*chart, uv.uv),
-              mean_abs_log_area_ratio(*chart, l->uv), uv.iterations, uv.residual);
+  std::printf(
+      "spot_head_open: circle_patterns qc %.5f, lscm qc %.5f, L2 %.4f (lscm %.4f), area distortion %.4f "
+      "(lscm %.4f), %d iterations, residual %.3g\n",
+      a, b, l2_stretch(*chart, uv.uv), l2_stretch(*chart, l->uv), mean_abs_log_area_ratio(*chart, uv.uv),
+      mean_abs_log_area_ratio(*chart, l->uv), uv.iterations, uv.residual);
   EXPECT_NEAR(a, b, 0.02 * b);
   EXPECT_LE(uv.residual, 1e-10);
   EXPECT_EQ(count_flipped(*chart, uv.uv), 0);
+}
+
+// The charts the segmenter cuts from a real scan: irregular boundaries, nearly flat to curved. With the
+// boundary angle sums from cetm, circle patterns land on cetm's map (L2 within 1 %); with a free boundary
+// the least-squares angles dump the turning unevenly (L2 up to 5.9 where LSCM has 1.02).
+TEST(CirclePatterns, SegmentedScanChartsFollowCetm) {
+  UNFOLD_REQUIRE_CORPUS_FILE("scans/spot_head_open.glb");
+  const std::vector<std::uint8_t> bytes = corpus::read("scans/spot_head_open.glb");
+  auto scene = read_scene(bytes, {});
+  ASSERT_TRUE(scene);
+  RunContext run;
+  auto topology = build_topology(scene->primitives[0].mesh_data, run);
+  ASSERT_TRUE(topology);
+  auto atlas = segment(*topology, {}, run);
+  ASSERT_TRUE(atlas);
+  ASSERT_GE(atlas->charts.size(), 5u);
+  double worst_free = 1.0;
+  for (const std::vector<FaceIndex>& faces : atlas->charts) {
+    const Chart chart = make_chart(*topology, faces);
+    auto l = lscm(chart, {}, run);
+    auto c = cetm(chart, {}, run);
+    ASSERT_TRUE(l && c);
+    const ChartUv cp = run_cp(chart);
+    const double l2 = l2_stretch(chart, cp.uv), l2_cetm = l2_stretch(chart, c->uv);
+    EXPECT_NEAR(l2, l2_cetm, 0.01 * l2_cetm) << chart.triangles.size() << " triangles";
+    EXPECT_NEAR(qc_mean(chart, cp.uv), qc_mean(chart, l->uv), 0.02 * qc_mean(chart, l->uv));
+    EXPECT_EQ(count_flipped(chart, cp.uv), 0);
+    worst_free = std::max(worst_free, l2_stretch(chart, run_cp(chart, {.boundary_from_cetm = false}).uv));
+  }
+  std::printf("segmented spot_head_open: worst L2 with a free boundary %.3f\n", worst_free);
+  EXPECT_GT(worst_free, 1.5);
 }
 
 TEST(CirclePatterns, SingleTriangleDeterminismAndErrors) {
@@ -310,10 +351,11 @@ TEST(CirclePatterns, DISABLED_MillionTriangleDisc) {
   start = std::chrono::steady_clock::now();
   const ChartUv uv = run_cp(chart);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("circle_patterns: %zu triangles: %.2f s (lscm %.2f s), %d iterations, residual %.3g, qc %.5f "
-              "(lscm %.5f)\n",
-              chart.triangles.size(), s, lscm_s, uv.iterations, uv.residual, qc_mean(chart, uv.uv),
-              qc_mean(chart, l->uv));
+  std::printf(
+      "circle_patterns: %zu triangles: %.2f s (lscm %.2f s), %d iterations, residual %.3g, qc %.5f "
+      "(lscm %.5f)\n",
+      chart.triangles.size(), s, lscm_s, uv.iterations, uv.residual, qc_mean(chart, uv.uv),
+      qc_mean(chart, l->uv));
   EXPECT_EQ(count_flipped(chart, uv.uv), 0);
 }
 
