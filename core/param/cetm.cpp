@@ -16,8 +16,10 @@ namespace unfold {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr int kMaxHalvings = 60;  //!< line-search halvings before a step is given up
-constexpr double kArmijo = 1e-4;  //!< sufficient decrease, as a fraction of the predicted decrease
+constexpr int kMaxHalvings = 40;           //!< line-search halvings before a step is given up
+constexpr double kSmallStep = 1.0 / 1024;  //!< an accepted step below this fraction of Newton's is small
+constexpr int kMaxSmallSteps = 4;          //!< this many small steps in a row: stalled, give up
+constexpr double kArmijo = 1e-4;           //!< sufficient decrease, as a fraction of the predicted decrease
 constexpr double kEnergyRounding =
     1e-13;  //!< energy changes below this (relative to its magnitude) are noise
 constexpr std::size_t kCheckEvery = 1 << 15;  //!< triangles between two polls of run.check()
@@ -171,6 +173,7 @@ Result<CetmMetric> cetm_metric(const Chart& chart, const CetmOptions& options, R
   double max_error = 0.0;
   Eigen::VectorXd g = gradient(p, *state, max_error);
   SparseSpdSolver solver;
+  int small_steps = 0;
   while (p.unknowns > 0 && max_error > options.tolerance && out.iterations < options.max_iterations) {
     UNFOLD_RETURN_IF_ERROR(run.check());
     run.progress("cetm", static_cast<double>(out.iterations) / options.max_iterations);
@@ -203,6 +206,9 @@ Result<CetmMetric> cetm_metric(const Chart& chart, const CetmOptions& options, R
     }
     ++out.iterations;
     if (!accepted) break;  // no progress possible at this precision
+    // Crawling along a triangle-inequality wall: no metric on these triangles nearby (spiky noise).
+    small_steps = 2.0 * t < kSmallStep ? small_steps + 1 : 0;
+    if (small_steps >= kMaxSmallSteps) break;
   }
   out.residual = max_error;
   if (max_error > std::sqrt(options.tolerance))

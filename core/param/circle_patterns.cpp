@@ -21,9 +21,11 @@ namespace unfold {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr int kMaxActiveSetRounds = 30;  //!< re-solves of the angle system while edges leave their bounds
-constexpr int kMaxHalvings = 60;         //!< line-search halvings before a Newton step is given up
-constexpr double kArmijo = 1e-4;         //!< sufficient decrease, as a fraction of the predicted decrease
+constexpr int kMaxActiveSetRounds = 30;    //!< re-solves of the angle system while edges leave their bounds
+constexpr int kMaxHalvings = 40;           //!< line-search halvings before a Newton step is given up
+constexpr double kSmallStep = 1.0 / 1024;  //!< an accepted step below this fraction of Newton's is small
+constexpr int kMaxSmallSteps = 4;          //!< this many small steps in a row: stalled, give up
+constexpr double kArmijo = 1e-4;           //!< sufficient decrease, as a fraction of the predicted decrease
 constexpr double kEnergyRounding =
     1e-13;  //!< energy changes below this (relative to its magnitude) are noise
 constexpr std::size_t kCheckEvery = 1 << 15;  //!< edges between two polls of run.check()
@@ -219,7 +221,12 @@ Result<std::vector<double>> intersection_angles(const Chart& chart, const Topolo
     SparseSpdSolver solver;
     Eigen::VectorXd y2 = Eigen::VectorXd::Zero(constraints.global);
     if (constraints.global > 0) {
-      UNFOLD_RETURN_IF_ERROR(solver.factor(normal.vertex_block));
+      if (auto factored = solver.factor(normal.vertex_block); !factored) {
+        if (factored.error().code != Errc::unprocessable) return std::unexpected(factored.error());
+        return fail(Errc::unprocessable,
+                    "circle_patterns: the angle constraints cannot be met within the bounds (a vertex has "
+                    "too much curvature for its edges)");
+      }
       auto y = solver.solve(normal.coupling);
       if (!y) return std::unexpected(y.error());
       y2 = *y;
@@ -331,7 +338,7 @@ Result<int> solve_radii(const Radii& p, std::vector<double>& rho, const CirclePa
   if (!state) return std::unexpected(state.error());
   double error = max_abs(state->gradient);
   SparseSpdSolver solver;
-  int iterations = 0;
+  int iterations = 0, small_steps = 0;
   std::vector<double> trial(rho.size());
   while (error > options.tolerance && iterations < options.max_iterations) {
     UNFOLD_RETURN_IF_ERROR(run.check());
@@ -362,6 +369,8 @@ Result<int> solve_radii(const Radii& p, std::vector<double>& rho, const CirclePa
     }
     ++iterations;
     if (!accepted) break;
+    small_steps = 2.0 * t < kSmallStep ? small_steps + 1 : 0;  // stalled: give up rather than crawl
+    if (small_steps >= kMaxSmallSteps) break;
   }
   if (error > std::sqrt(options.tolerance))
     return fail(Errc::unprocessable, "circle_patterns: the radii did not converge (angle-sum error " +
@@ -375,6 +384,25 @@ double circumradius_log(std::array<double, 3> l) {
   const double c = l[0], b = l[1], a = l[2];
   const double sixteen_area2 = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
   return std::log(a * b * c / std::sqrt(sixteen_area2));
+}
+
+//! Every vertex's angle sum in cetm's flat metric, or empty (a free boundary) when boundary_from_cetm is off
+//! or cetm finds no metric on the chart's own triangles (strong noise can leave it without one, while circle
+//! patterns on the intrinsic Delaunay triangulation still have a solution).
+Result<std::vector<double>> cetm_boundary_sums(const Chart& chart, const CirclePatternsOptions& options,
+                                               RunContext& run) {
+  std::vector<double> sums;
+  if (!options.boundary_from_cetm) return sums;
+  auto flat = cetm_metric(chart, {.preserve_area = false}, run);
+  if (!flat && flat.error().code == Errc::unprocessable) return sums;
+  if (!flat) return std::unexpected(flat.error());
+  sums.assign(chart.positions.size(), 0.0);
+  for (std::size_t f = 0; f < chart.triangles.size(); ++f) {
+    auto a = corner_angles({flat->lengths[f]});
+    if (!a) return sums;
+    for (int k = 0; k < 3; ++k) sums[chart.triangles[f][k]] += (*a)[0][k];
+  }
+  return sums;
 }
 
 }  // namespace
@@ -407,18 +435,9 @@ Result<ChartUv> circle_patterns(const Chart& chart, const CirclePatternsOptions&
     angles = corner_angles(metric);
     if (!angles) return std::unexpected(angles.error());
   }
-  std::vector<double> boundary_sums;
-  if (options.boundary_from_cetm) {
-    auto flat = cetm_metric(chart, {.preserve_area = false}, run);
-    if (!flat) return std::unexpected(flat.error());
-    boundary_sums.assign(chart.positions.size(), 0.0);
-    for (std::size_t f = 0; f < chart.triangles.size(); ++f) {
-      auto a = corner_angles({flat->lengths[f]});
-      if (!a) return std::unexpected(a.error());
-      for (int k = 0; k < 3; ++k) boundary_sums[chart.triangles[f][k]] += (*a)[0][k];
-    }
-  }
-  auto topo = build_topology(work, boundary_sums);
+  auto boundary_sums = cetm_boundary_sums(chart, options, run);
+  if (!boundary_sums) return std::unexpected(boundary_sums.error());
+  auto topo = build_topology(work, *boundary_sums);
   if (!topo) return std::unexpected(topo.error());
   auto theta = intersection_angles(work, *topo, *angles, options.min_angle, run);
   if (!theta) return std::unexpected(theta.error());

@@ -56,7 +56,8 @@ struct CirclePatternsOptions {
   //! Prescribe every boundary vertex's angle sum from cetm's flat metric (the conformal map whose scale is 1
   //! along the boundary) instead of leaving the boundary free. Free, the least-squares angles put the
   //! curvature's turning wherever it changes theta least, which on irregular charts gives L2 stretch of
-  //! several times LSCM's; prescribed, the map follows cetm's boundary. Costs one cetm solve.
+  //! several times LSCM's; prescribed, the map follows cetm's boundary. Costs one cetm solve. Where cetm
+  //! finds no metric (unprocessable: strong noise), the boundary is left free.
   bool boundary_from_cetm = true;
 };
 

@@ -359,5 +359,31 @@ TEST(CirclePatterns, DISABLED_MillionTriangleDisc) {
   EXPECT_EQ(count_flipped(chart, uv.uv), 0);
 }
 
+// The brief's 1M-triangle disc: a grid with strong height noise (0.05 against 0.0014 cells: spiky). No
+// intrinsic metric of this kind may exist on these triangles (3D angle sums up to ~5pi at saddles): the
+// method may refuse (unprocessable, the pipeline then splits the chart); prints what happened.
+TEST(CirclePatterns, DISABLED_MillionTriangleJitteredGrid) {
+  const Chart chart = to_chart(jittered_grid(708, 0.2, 0.05));
+  RunContext run;
+  auto start = std::chrono::steady_clock::now();
+  auto l = lscm(chart, {}, run);
+  const double lscm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(l);
+  start = std::chrono::steady_clock::now();
+  auto uv = circle_patterns(chart, {}, run);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("lscm: %.2f s, qc %.5f, flips %d\n", lscm_s, qc_mean(chart, l->uv),
+              count_flipped(chart, l->uv));
+  if (!uv) {
+    std::printf("circle_patterns: %zu triangles: %.2f s, %s\n", chart.triangles.size(), s,
+                uv.error().message.c_str());
+    EXPECT_EQ(uv.error().code, Errc::unprocessable);
+    return;
+  }
+  std::printf("circle_patterns: %zu triangles: %.2f s, %d iterations, residual %.3g, qc %.5f, flips %d\n",
+              chart.triangles.size(), s, uv->iterations, uv->residual, qc_mean(chart, uv->uv),
+              count_flipped(chart, uv->uv));
+}
+
 }  // namespace
 }  // namespace unfold
