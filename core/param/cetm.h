@@ -19,7 +19,7 @@
 //! triangles whose layout overlaps (the metric itself never has degenerate triangles); convergence on charts
 //! with needle triangles (Newton can stall there: an error, so the pipeline splits the chart).
 //! Cost: a few Newton steps (2-3 on smooth discs), each one CHOLMOD factorization of the interior cotangent
-//! Laplacian: 1M-triangle disc in 8.6 s against LSCM's 6.1 s on the same (loaded) machine.
+//! Laplacian: 1M-triangle bump in 8.6-9.6 s against LSCM's 6.1-8.3 s on the same (loaded) machine.
 
 #include <array>
 #include <vector>

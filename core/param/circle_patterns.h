@@ -29,8 +29,8 @@
 //! intrinsic triangulation differs from the chart's (a chart triangle is then not a union of laid-out ones;
 //! on smooth charts none flipped). Cost: one cetm solve (boundary), the flips, one SPD factorization per
 //! active-set round (1-3) for the angles, then Newton on one radius per triangle (3-15 steps). 1M-triangle
-//! bump: 25 s (flips 1.3 s, angles 7 s, radii 14 s in 3 steps, layout 2 s) where LSCM took 9 s, on the same
-//! loaded 2-core machine.
+//! bump: 30-49 s where LSCM takes 7-15 s (3.4-4.3x, loaded 2-core machine); without the cetm boundary 25 s
+//! (flips 1.3 s, angles 7 s, radii 14 s in 3 steps, layout 2 s) against LSCM's 9 s.
 
 #include "common/result.h"
 #include "common/run_context.h"
