@@ -11,3 +11,4 @@ target_sources(unfold_param PRIVATE chart_util.cpp fixed_boundary.cpp tutte.cpp 
 find_library(UMFPACK_LIBRARY NAMES umfpack REQUIRED)
 target_link_libraries(unfold_param PRIVATE ${UMFPACK_LIBRARY})
 target_sources(unfold_param PRIVATE bff.cpp bff_curve.cpp)
+target_sources(unfold_param PRIVATE clausen.cpp layout_from_lengths.cpp cetm.cpp circle_patterns.cpp intrinsic_delaunay.cpp)

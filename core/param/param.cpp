@@ -18,6 +18,8 @@ std::string_view method_name(const MethodOptions& options) {
         if constexpr (std::is_same_v<T, SlimOptions>) return "slim";
         if constexpr (std::is_same_v<T, BffOptions>) return "bff";
         if constexpr (std::is_same_v<T, AbfOptions>) return "abf";
+        if constexpr (std::is_same_v<T, CetmOptions>) return "cetm";
+        if constexpr (std::is_same_v<T, CirclePatternsOptions>) return "circle_patterns";
       },
       options);
 }
@@ -32,8 +34,11 @@ Result<MethodOptions> method_from_name(std::string_view name) {
   if (name == "slim") return MethodOptions{SlimOptions{}};
   if (name == "bff") return MethodOptions{BffOptions{}};
   if (name == "abf") return MethodOptions{AbfOptions{}};
-  return fail(Errc::invalid_argument, "unknown parameterization method '" + std::string(name) +
-                                          "' (known: lscm, tutte, floater, harmonic, scp, arap, slim, bff, abf)");
+  if (name == "cetm") return MethodOptions{CetmOptions{}};
+  if (name == "circle_patterns") return MethodOptions{CirclePatternsOptions{}};
+  return fail(Errc::invalid_argument,
+              "unknown parameterization method '" + std::string(name) +
+                  "' (known: lscm, tutte, floater, harmonic, scp, arap, slim, bff, abf, cetm, circle_patterns)");
 }
 
 bool fixes_boundary(const MethodOptions& options) {
@@ -56,6 +61,8 @@ Result<ChartUv> parameterize(const Chart& chart, const MethodOptions& options, R
         if constexpr (std::is_same_v<T, SlimOptions>) return slim(chart, o, run);
         if constexpr (std::is_same_v<T, BffOptions>) return bff(chart, o, run);
         if constexpr (std::is_same_v<T, AbfOptions>) return abf(chart, o, run);
+        if constexpr (std::is_same_v<T, CetmOptions>) return cetm(chart, o, run);
+        if constexpr (std::is_same_v<T, CirclePatternsOptions>) return circle_patterns(chart, o, run);
       },
       options);
 }

@@ -11,6 +11,8 @@
 #include "param/abf.h"
 #include "param/arap.h"
 #include "param/bff.h"
+#include "param/cetm.h"
+#include "param/circle_patterns.h"
 #include "param/floater.h"
 #include "param/harmonic.h"
 #include "param/lscm.h"
@@ -21,10 +23,11 @@
 namespace unfold {
 
 using MethodOptions = std::variant<LscmOptions, TutteOptions, FloaterOptions, HarmonicOptions, ScpOptions,
-                                   ArapOptions, SlimOptions, BffOptions, AbfOptions>;
+                                   ArapOptions, SlimOptions, BffOptions, AbfOptions, CetmOptions,
+                                   CirclePatternsOptions>;
 
 //! The method's name as used in requests ("lscm", "tutte", "floater", "harmonic", "scp", "arap", "slim",
-//! "bff", "abf").
+//! "bff", "abf", "cetm", "circle_patterns").
 std::string_view method_name(const MethodOptions& options);
 
 //! Default options of the method with that name, or invalid_argument naming the known methods.
