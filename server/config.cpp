@@ -214,7 +214,7 @@ std::string usage() {
          "                        seconds, then stop them and keep them (and the queued ones) as queued on\n"
          "                        disk so that a restart runs them; exit 0 (default 30)\n"
          "  --api-keys-file F     API keys, one a line ('#' lines skipped). With keys (from this file or\n"
-         "                        UNFOLD_API_KEYS=k1,k2), every endpoint but /healthz and /readyz needs\n"
+         "                        UNFOLD_API_KEYS=k1,k2), every endpoint but /healthz needs\n"
          "                        'Authorization: Bearer KEY', else 401 (code unauthorized)\n"
          "  --tls-cert F          PEM certificate; with --tls-key the server speaks HTTPS only\n"
          "  --tls-key F           PEM private key of --tls-cert\n"

@@ -569,7 +569,7 @@ httplib::Server::HandlerResponse pre_route(const RouteContext& context, const ht
   }
   // POST /v1/jobs and /v1/unwrap check the key themselves, once it can drain the body it refuses.
   const bool checked_later = req.method == "POST" && (req.path == "/v1/jobs" || req.path == "/v1/unwrap");
-  const bool open_path = req.path == "/healthz" || req.path == "/readyz";
+  const bool open_path = req.path == "/healthz";  // liveness probes carry no key
   if (context.api_keys.empty() || open_path || checked_later || authorized(context, req))
     return httplib::Server::HandlerResponse::Unhandled;
   res.set_header("WWW-Authenticate", "Bearer");

@@ -117,7 +117,7 @@ TEST(ContentHash, DependsOnBytesAndOptionsAndTheirBoundary) {
   EXPECT_FALSE(constant_time_equal("key-1", "key-10"));
 }
 
-TEST_F(OperationsTest, WithApiKeysEveryEndpointButHealthAndReadinessIs401) {
+TEST_F(OperationsTest, WithApiKeysEveryEndpointButHealthIs401) {
   ServerConfig config = base_config();
   config.api_keys = {"first-key", "second-key"};
   start(config);
@@ -128,7 +128,9 @@ TEST_F(OperationsTest, WithApiKeysEveryEndpointButHealthAndReadinessIs401) {
   const std::vector<Call> calls = {
       {"POST", "/v1/jobs"}, {"GET", "/v1/jobs"},           {"GET", some_job},
       {"DELETE", some_job}, {"GET", some_job + "/result"}, {"GET", some_job + "/metrics"},
-      {"GET", "/metrics"},  {"GET", "/v1/openapi.json"},   {"GET", "/nowhere"}};
+      {"GET", "/metrics"},  {"GET", "/v1/openapi.json"},   {"GET", "/nowhere"},
+      {"GET", "/readyz"},   {"POST", "/v1/unwrap"},        {"GET", some_job + "/events"},
+      {"GET", some_job + "/preview.png"}};
   const auto send = [&](const Call& call, const httplib::Headers& headers) -> httplib::Result {
     if (call.method == "POST")
       return client().Post(call.path.c_str(), headers, fake_glb(), "model/gltf-binary");
@@ -144,11 +146,9 @@ TEST_F(OperationsTest, WithApiKeysEveryEndpointButHealthAndReadinessIs401) {
     ASSERT_TRUE(ok);
     EXPECT_NE(ok->status, 401) << ok->body;
   }
-  for (const char* open : {"/healthz", "/readyz"}) {
-    auto res = client().Get(open);
-    ASSERT_TRUE(res);
-    EXPECT_EQ(res->status, 200) << open;
-  }
+  auto health = client().Get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
   EXPECT_EQ(fake_.calls() <= 1, true);
 }
 
