@@ -141,6 +141,9 @@ Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas at
     if (!uv) return fail(Errc::internal, "could not flatten a single triangle: " + uv.error().message);
     done += static_cast<double>(faces.size());
     run.progress("unfold", done / total);
+    report.solver_iterations += std::uint64_t(std::max(uv->iterations, 0));
+    report.solver_iterations_max = std::max<std::uint64_t>(report.solver_iterations_max, std::max(uv->iterations, 0));
+    if (std::isfinite(uv->residual)) report.solver_residual_max = std::max(report.solver_residual_max, uv->residual);
     flat.push_back({std::move(chart), std::move(*uv)});
   }
   return flat;

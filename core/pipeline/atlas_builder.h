@@ -27,6 +27,9 @@ struct GateReport {
   std::uint64_t presplit_ragged = 0;   //!< big charts with ragged boundaries split before any unfolding
   std::uint64_t fallback_slim = 0;     //!< charts LSCM flipped that SLIM then unfolded whole within the gate
   std::uint64_t cones = 0;             //!< cone vertices the cuts of segmentation `none` pass through
+  std::uint64_t solver_iterations = 0;     //!< iterations of the method over the output's charts (1 per direct solve)
+  std::uint64_t solver_iterations_max = 0; //!< the most any one output chart took
+  double solver_residual_max = 0.0;        //!< the largest final residual the method reported for an output chart
 };
 
 struct PrimitiveAtlas {

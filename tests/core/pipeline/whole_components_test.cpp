@@ -56,3 +56,27 @@ TEST(WholeComponents, DefaultSegmentationCutsTheSphereIntoSeveralCharts) {
 
 }  // namespace
 }  // namespace unfold
+
+namespace unfold {
+namespace {
+
+TEST(SolverReport, IterationsAndResidualsOfTheOutputCharts) {
+  const TriangleMesh mesh = fixtures::hemisphere(12, 32);
+  JobOptions direct;
+  RunContext run;
+  StageTimes times;
+  auto lscm = build_atlas(mesh, direct, run, times);
+  ASSERT_TRUE(lscm);
+  EXPECT_EQ(lscm->gate.solver_iterations, lscm->gate.charts_final);  // one direct solve per chart
+  EXPECT_EQ(lscm->gate.solver_iterations_max, 1u);
+  JobOptions iterative;
+  iterative.method = SlimOptions{};
+  auto slim = build_atlas(mesh, iterative, run, times);
+  ASSERT_TRUE(slim);
+  EXPECT_GT(slim->gate.solver_iterations_max, 1u);
+  EXPECT_GE(slim->gate.solver_iterations, slim->gate.solver_iterations_max);
+  EXPECT_GT(slim->gate.solver_residual_max, 0.0);  // SLIM's energy above the isometric minimum
+}
+
+}  // namespace
+}  // namespace unfold
