@@ -12,7 +12,8 @@ const std::map<std::string_view, std::string> kOptionFlags = {
     {"--method", "method"}, {"--boundary", "boundary"}, {"--resolution", "resolution"},
     {"--padding", "padding"}, {"--uv-set", "uv_set"},  {"--format", "format"},
     {"--rotation", "rotation"}, {"--mip-levels", "mip_levels"}, {"--block-align", "block_align"},
-    {"--segmentation", "segmentation"}, {"--compression", "compression"},
+    {"--segmentation", "segmentation"}, {"--compression", "compression"}, {"--hard-angle", "hard_angle"},
+    {"--max-stretch", "max_stretch"}, {"--max-charts", "max_charts"},
     {"--draco-position-bits", "draco_position_bits"}, {"--draco-normal-bits", "draco_normal_bits"},
     {"--draco-uv-bits", "draco_uv_bits"},
 };
@@ -95,6 +96,9 @@ Job options (the same names and ranges as the HTTP API, see proto/schemas/option
                        free (default), disk or rectangle for bff
   --segmentation MODE  auto (default: grown charts) or none (one chart per connected component, cut
                        where topology requires and through cone vertices on closed genus-0 parts)
+  --hard-angle DEG     edges sharper than this always become seams (default 89)
+  --max-stretch X      the gate splits charts whose L2 stretch exceeds X (default 1.25)
+  --max-charts N       merge small charts until at most N remain where possible (default 0: no limit)
   --resolution N       atlas resolution in texels, 16..8192 (default 1024)
   --padding N          empty texels between charts and from the border, 0..64 (default 2)
   --rotation MODE      turns the packer may give charts: none, 90 (0/90 degrees), any (default; 16 angles

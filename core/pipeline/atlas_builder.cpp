@@ -16,9 +16,6 @@
 namespace unfold {
 namespace {
 
-//! Charts whose L2 stretch exceeds this are split: LSCM stays conformal but grows area distortion on
-//! strongly curved charts, and smaller charts bring it back down.
-constexpr double kMaxChartStretch = 1.25;
 //! Charts whose mean angle distortion exceeds this are split: on coarse curved meshes the curvature sits
 //! in few vertices and even a conformal map cannot keep the triangles' angles.
 constexpr double kMaxChartQc = 1.2;
@@ -43,13 +40,15 @@ class StageTimer {
 // Says why a flattened chart must be split, or nothing when it passes the gate. Methods with a fixed convex
 // boundary trade distortion for their flip-free guarantee: only flips and overlaps count against them.
 // With segmentation `none` the user asked for whole components: distortion never splits them either.
+// Charts whose L2 stretch exceeds max_stretch are split: LSCM stays conformal but grows area distortion on
+// strongly curved charts, and smaller charts bring it back down.
 std::uint64_t* gate_failure(const Chart& chart, const Result<ChartUv>& uv, const MethodOptions& method,
-                            bool judge_distortion, GateReport& report) {
+                            double max_stretch, bool judge_distortion, GateReport& report) {
   if (!uv) return &report.split_failed;
   const ChartGate gate = check_chart(chart.positions, chart.triangles, uv->uv);
   if (gate.flipped > 0 || gate.degenerate > 0) return &report.split_flipped;
   if (gate.self_overlap) return &report.split_overlap;
-  const bool distorted = gate.stretch_l2 > kMaxChartStretch || gate.qc_mean > kMaxChartQc;
+  const bool distorted = gate.stretch_l2 > max_stretch || gate.qc_mean > kMaxChartQc;
   if (distorted && judge_distortion && !fixes_boundary(method)) return &report.split_stretch;
   return nullptr;
 }
@@ -79,7 +78,7 @@ std::optional<ChartUv> slim_fallback(const Chart& chart, const MethodOptions& me
   const MethodOptions slim_method = SlimOptions{};
   Result<ChartUv> uv = parameterize(chart, slim_method, run);
   GateReport ignored;
-  if (!uv || gate_failure(chart, uv, slim_method, false, ignored)) return std::nullopt;
+  if (!uv || gate_failure(chart, uv, slim_method, 0.0, false, ignored)) return std::nullopt;
   ++report.fallback_slim;
   return std::move(*uv);
 }
@@ -101,8 +100,10 @@ std::vector<PendingChart> pending_charts(Atlas atlas) {
   return work;
 }
 
-Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas atlas, const MethodOptions& method,
+Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas atlas, const JobOptions& options,
                                               RunContext& run, GateReport& report) {
+  const MethodOptions& method = options.method;
+  const std::uint32_t max_charts = options.segment.max_charts;
   std::vector<PendingChart> work = pending_charts(std::move(atlas));
   const double total = static_cast<double>(topology.faces.size());
   double done = 0;
@@ -123,7 +124,9 @@ Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas at
     Result<ChartUv> uv = parameterize(chart, method, run);
     if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout))
       return std::unexpected(uv.error());
-    std::uint64_t* failure = gate_failure(chart, uv, method, !cut, report);
+    // Distortion splits stop once the atlas would exceed max_charts (flips and overlaps still split).
+    const bool below_max = max_charts == 0 || flat.size() + work.size() + 2 <= max_charts;
+    std::uint64_t* failure = gate_failure(chart, uv, method, options.gate.max_stretch, !cut && below_max, report);
     if (failure == &report.split_flipped) {
       UNFOLD_RETURN_IF_ERROR(run.check());
       if (auto rescued = slim_fallback(chart, method, run, report)) {
@@ -211,7 +214,7 @@ Result<PrimitiveAtlas> build_atlas(const TriangleMesh& mesh, const JobOptions& o
   std::vector<FlatChart> charts;
   {
     StageTimer timer(times.unfold);
-    auto flat = flatten_charts(topology, std::move(atlas), options.method, run, result.gate);
+    auto flat = flatten_charts(topology, std::move(atlas), options, run, result.gate);
     if (!flat) return std::unexpected(flat.error());
     charts = std::move(*flat);
   }

@@ -1,6 +1,7 @@
 #include "pipeline/job_options.h"
 
 #include <charconv>
+#include <cmath>
 #include <optional>
 #include <string_view>
 #include <type_traits>
@@ -154,6 +155,16 @@ int* draco_bits(const std::string& key, JobOptions& options) {
   return nullptr;
 }
 
+//! A finite number in [lo, hi] (query strings are converted before).
+Status parse_number(const json& value, std::string_view key, double lo, double hi, double& out) {
+  const std::string expected = "a number from " + json(lo).dump() + " to " + json(hi).dump();
+  if (!value.is_number()) return bad_option(key, expected, value);
+  const double v = value.get<double>();
+  if (!std::isfinite(v) || v < lo || v > hi) return bad_option(key, expected, value);
+  out = v;
+  return {};
+}
+
 Status parse_segmentation(const json& value, JobOptions& options) {
   if (value == "auto") options.segment.mode = SegmentationMode::grow;
   else if (value == "none") options.segment.mode = SegmentationMode::none;
@@ -186,6 +197,14 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options,
   if (key == "rotation") return parse_rotation(value, options);
   if (key == "block_align") return parse_block_align(value, options);
   if (key == "segmentation") return parse_segmentation(value, options);
+  if (key == "hard_angle") return parse_number(value, key, 1.0, 180.0, options.segment.hard_angle);
+  if (key == "max_stretch") return parse_number(value, key, 1.0, 100.0, options.gate.max_stretch);
+  if (key == "max_charts") {
+    auto n = integer_in(value, key, 0, 1'000'000);
+    if (!n) return std::unexpected(n.error());
+    options.segment.max_charts = std::uint32_t(*n);
+    return {};
+  }
   if (key == "compression") return parse_compression(value, options);
   if (int* bits = draco_bits(key, options)) {
     auto n = integer_in(value, key, 4, 24);
@@ -213,15 +232,21 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options,
   }
   return fail(Errc::invalid_argument,
               "unknown option '" + utf8_safe(key) +
-                  "' (known: method, boundary, segmentation, resolution, padding, rotation, mip_levels, block_align, "
-                  "uv_set, format, compression, draco_position_bits, draco_normal_bits, draco_uv_bits)");
+                  "' (known: method, boundary, segmentation, hard_angle, max_stretch, max_charts, resolution, padding, "
+                  "rotation, mip_levels, block_align, uv_set, format, compression, draco_position_bits, "
+                  "draco_normal_bits, draco_uv_bits)");
 }
 
 // A query/flag string as the JSON value its key takes: integers for the numeric keys, else the string.
 json typed_value(const std::string& key, const std::string& text) {
-  const bool numeric =
-      key == "resolution" || key == "padding" || key == "mip_levels" || key.starts_with("draco_") ||
-      (key == "uv_set" && text != "auto");
+  if (key == "hard_angle" || key == "max_stretch") {
+    double x = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+    if (ec != std::errc() || end != text.data() + text.size()) return text;  // reported by the typed parser
+    return x;
+  }
+  const bool numeric = key == "resolution" || key == "padding" || key == "mip_levels" ||
+                       key.starts_with("draco_") || key == "max_charts" || (key == "uv_set" && text != "auto");
   if (!numeric) return text;
   long long n = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
@@ -256,6 +281,9 @@ json to_json(const JobOptions& options) {
   json out = {
       {"method", std::string(method_name(options.method))},
       {"segmentation", options.segment.mode == SegmentationMode::none ? "none" : "auto"},
+      {"hard_angle", options.segment.hard_angle},
+      {"max_stretch", options.gate.max_stretch},
+      {"max_charts", options.segment.max_charts},
       {"resolution", options.pack.resolution},
       {"padding", options.pack.padding},
       {"rotation", rotation_name(options.pack.rotation)},

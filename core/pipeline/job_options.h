@@ -15,9 +15,15 @@
 
 namespace unfold {
 
+//! When the quality gate splits a flattened chart for distortion (flips and overlaps always split it).
+struct GateOptions {
+  double max_stretch = 1.25;  //!< "max_stretch": charts with a higher L2 stretch are split (>= 1)
+};
+
 struct JobOptions {
   MethodOptions method = LscmOptions{};  //!< "method": how charts are flattened
-  SegmentOptions segment;
+  SegmentOptions segment;                //!< "segmentation", "hard_angle", "max_charts"
+  GateOptions gate;                      //!< "max_stretch"
   PackOptions pack;                      //!< "resolution", "padding"
   WriteOptions output;                   //!< "uv_set" ("auto" or an index), "format" ("glb" | "gltf")
 };

@@ -184,6 +184,30 @@ Atlas to_atlas(const std::vector<FaceIndex>& chart_of, std::uint32_t count) {
   return atlas;
 }
 
+// Charts with at least one face.
+std::uint32_t live_charts(const std::vector<FaceIndex>& chart_of, std::uint32_t count) {
+  std::vector<std::uint8_t> used(count, 0);
+  for (FaceIndex c : chart_of)
+    if (c != kNone && c < count) used[c] = 1;
+  return std::uint32_t(std::count(used.begin(), used.end(), 1));
+}
+
+// max_charts: absorption again and again with doubling thresholds until few enough charts remain or the
+// threshold passes the mesh size.
+Status merge_down_to_max_charts(const Topology& topology, const SegmentOptions& options,
+                                std::vector<FaceIndex>& chart_of, std::uint32_t& count, RunContext& run) {
+  if (options.max_charts == 0) return {};
+  SegmentOptions merging = options;
+  merging.max_normal_deviation = 180.0;
+  const auto faces = static_cast<long long>(topology.faces.size());
+  for (long long threshold = 2LL * std::max(options.small_chart_faces, 1);
+       live_charts(chart_of, count) > options.max_charts && threshold <= 2 * faces; threshold *= 2) {
+    merging.small_chart_faces = int(std::min<long long>(threshold, 1LL << 30));
+    UNFOLD_RETURN_IF_ERROR(absorb_small_charts(topology, merging, chart_of, count, run));
+  }
+  return {};
+}
+
 }  // namespace
 
 Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, RunContext& run) {
@@ -193,6 +217,7 @@ Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, R
   Grower grower(topology, options);
   UNFOLD_RETURN_IF_ERROR(grower.run(run));
   UNFOLD_RETURN_IF_ERROR(absorb_small_charts(topology, options, grower.chart_of(), grower.count(), run));
+  UNFOLD_RETURN_IF_ERROR(merge_down_to_max_charts(topology, options, grower.chart_of(), grower.count(), run));
   UNFOLD_RETURN_IF_ERROR(smooth_boundaries(topology, options, grower.chart_of(), grower.count(), run));
   UNFOLD_RETURN_IF_ERROR(run.check());  // a cancel during the last stretch of work still wins
   run.progress("segment", 1.0);

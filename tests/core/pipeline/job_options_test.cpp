@@ -188,3 +188,29 @@ TEST(JobOptions, CompressionAndDracoBits) {
 
 }  // namespace
 }  // namespace unfold
+
+namespace unfold {
+namespace {
+
+TEST(JobOptions, SegmentationLimitsFromJsonAndQueryPairs) {
+  auto pairs = parse_job_options(std::map<std::string, std::string>{
+      {"hard_angle", "60"}, {"max_stretch", "1.1"}, {"max_charts", "12"}});
+  ASSERT_TRUE(pairs) << pairs.error().message;
+  EXPECT_EQ(pairs->segment.hard_angle, 60.0);
+  EXPECT_EQ(pairs->gate.max_stretch, 1.1);
+  EXPECT_EQ(pairs->segment.max_charts, 12u);
+  const auto canonical = to_json(*pairs);
+  EXPECT_EQ(canonical.at("max_charts"), 12);
+  auto back = parse_job_options(canonical);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(to_json(*back), canonical);
+  for (const auto& bad : {nlohmann::json{{"hard_angle", 0}}, nlohmann::json{{"max_stretch", 0.9}},
+                          nlohmann::json{{"max_charts", -1}}, nlohmann::json{{"hard_angle", "sharp"}}}) {
+    auto options = parse_job_options(bad);
+    ASSERT_FALSE(options) << bad.dump();
+    EXPECT_NE(options.error().message.find(bad.begin().key()), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace unfold

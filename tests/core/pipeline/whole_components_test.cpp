@@ -80,3 +80,50 @@ TEST(SolverReport, IterationsAndResidualsOfTheOutputCharts) {
 
 }  // namespace
 }  // namespace unfold
+
+namespace unfold {
+namespace {
+
+TEST(SegmentationOptions, CubeGivesSixChartsWithHardAngleSixty) {
+  JobOptions options;
+  options.segment.hard_angle = 60.0;
+  options.segment.max_charts = 1;  // hard edges stay seams whatever the limit
+  RunContext run;
+  StageTimes times;
+  auto atlas = build_atlas(fixtures::cube(4), options, run, times);
+  ASSERT_TRUE(atlas);
+  EXPECT_EQ(atlas->gate.charts_final, 6u);
+}
+
+TEST(SegmentationOptions, MaxChartsMergesChartsOfASmoothMesh) {
+  const TriangleMesh sphere = fixtures::uv_sphere(32, 64);
+  JobOptions free_count;
+  RunContext run;
+  StageTimes times;
+  auto many = build_atlas(sphere, free_count, run, times);
+  ASSERT_TRUE(many);
+  JobOptions capped;
+  capped.segment.max_charts = 2;
+  auto few = build_atlas(sphere, capped, run, times);
+  ASSERT_TRUE(few);
+  EXPECT_LT(few->gate.charts_segmented, many->gate.charts_segmented);
+  EXPECT_LE(few->gate.charts_segmented, 2u);
+  EXPECT_EQ(few->gate.split_stretch, 0u);  // no distortion splits past the limit
+}
+
+TEST(SegmentationOptions, LowerMaxStretchMeansMoreCharts) {
+  const TriangleMesh sphere = fixtures::uv_sphere(12, 24);
+  JobOptions loose, tight;
+  loose.gate.max_stretch = 2.0;
+  tight.gate.max_stretch = 1.001;
+  RunContext run;
+  StageTimes times;
+  auto a = build_atlas(sphere, loose, run, times);
+  auto b = build_atlas(sphere, tight, run, times);
+  ASSERT_TRUE(a && b);
+  EXPECT_GT(b->gate.charts_final, a->gate.charts_final);
+  EXPECT_GT(b->gate.split_stretch, 0u);
+}
+
+}  // namespace
+}  // namespace unfold
