@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "metrics/metrics.h"
@@ -66,6 +67,21 @@ void packing_totals(std::span<const AtlasMetrics> atlases, AtlasMetrics& t) {
     all_inside = all_inside && a.uv_inside == a.uv_vertices;
   }
   t.packing_efficiency = groups > 0 && all_inside ? sum / groups : 0.0;
+  // Raster figures as uvjudge's file total: coverage the mean over atlases, gutter the minimum; pages summed.
+  double coverage = 0;
+  int measured = 0;
+  t.pages = 0;
+  t.gutter_texels = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& a : atlases) {
+    t.pages += a.pages;
+    t.covered_texels += a.covered_texels;
+    if (std::isfinite(a.coverage)) coverage += a.coverage, ++measured;
+    if (std::isfinite(a.gutter_texels) && !(a.gutter_texels >= t.gutter_texels)) {
+      t.gutter_texels = a.gutter_texels;
+      t.gutter_capped = a.gutter_capped;
+    }
+  }
+  t.coverage = measured > 0 ? coverage / measured : std::numeric_limits<double>::quiet_NaN();
 }
 
 void density_totals(AtlasMetrics& t) {

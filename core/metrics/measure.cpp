@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <numeric>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "metrics/metrics.h"
 #include "metrics/overlap_search.h"
+#include "metrics/page_raster.h"
 #include "metrics/uv_triangle.h"
 
 namespace unfold {
@@ -39,6 +41,8 @@ struct Analysis {
 Status validate(const UvLayout& layout) {
   if (layout.corner_uv.size() != 3 * layout.triangles.size())
     return fail(Errc::invalid_argument, "metrics: corner_uv must hold 3 UVs per triangle");
+  if (!layout.page.empty() && layout.page.size() != layout.triangles.size())
+    return fail(Errc::invalid_argument, "metrics: page must hold one page per triangle (or be empty)");
   for (const auto& t : layout.triangles)
     for (auto v : t)
       if (v >= layout.positions.size())
@@ -421,6 +425,33 @@ void density_figures(const std::vector<ChartSums>& charts, const MetricsOptions&
   m.texel_density_cv = mean > 0 ? std::sqrt(var / m.sum_chart_w) / mean : 0.0;
 }
 
+//! The page of each chart: that of its first triangle (a packer puts a chart on one page).
+std::vector<std::uint32_t> chart_pages(const UvLayout& layout, const Analysis& an) {
+  std::vector<std::uint32_t> pages(an.charts, kNone);
+  for (std::size_t t = 0; t < an.chart.size(); ++t)
+    if (an.chart[t] != kNone && pages[an.chart[t]] == kNone) pages[an.chart[t]] = layout.page.empty() ? 0 : layout.page[t];
+  for (auto& p : pages) p = p == kNone ? 0 : p;
+  return pages;
+}
+
+Status packing_figures(const UvLayout& layout, const Analysis& an, const MetricsOptions& options, AtlasMetrics& m,
+                       const RunContext& run) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  m.coverage = nan, m.gutter_texels = nan;
+  for (std::size_t t = 0; t < an.chart.size() && !layout.page.empty(); ++t)
+    if (an.chart[t] != kNone) m.pages = std::max(m.pages, layout.page[t] + 1);
+  if (!options.raster || options.resolution > kMaxRasterResolution) return {};
+  auto raster = metrics_detail::raster_figures(layout, an.chart, options.resolution, run);
+  if (!raster) return std::unexpected(raster.error());
+  m.pages = raster->pages;
+  m.covered_texels = raster->covered;
+  m.coverage = static_cast<double>(raster->covered) /
+               (static_cast<double>(raster->pages) * options.resolution * options.resolution);
+  m.gutter_texels = raster->gutter;
+  m.gutter_capped = raster->capped;
+  return {};
+}
+
 ChartMetrics chart_figures(const ChartSums& c, double resolution) {
   ChartMetrics out;
   out.triangles = c.triangles;
@@ -474,9 +505,15 @@ Result<AtlasMetrics> measure_atlas(const UvLayout& layout, const MetricsOptions&
   m.packing_efficiency = m.uv_vertices && m.uv_inside == m.uv_vertices ? m.uv_area : 0.0;
   distortion_figures(an, m);
   density_figures(charts, options, m);
-  if (options.per_chart)
-    for (const auto& c : charts) m.chart_metrics.push_back(chart_figures(c, options.resolution));
+  if (options.per_chart) {
+    const auto pages = chart_pages(layout, an);
+    for (std::size_t c = 0; c < charts.size(); ++c) {
+      m.chart_metrics.push_back(chart_figures(charts[c], options.resolution));
+      m.chart_metrics.back().page = pages[c];
+    }
+  }
   UNFOLD_RETURN_IF_ERROR(run.check());
+  UNFOLD_RETURN_IF_ERROR(packing_figures(layout, an, options, m, run));
   if (options.overlaps) UNFOLD_RETURN_IF_ERROR(count_overlaps(layout, an, options, m, run));
   return m;
 }

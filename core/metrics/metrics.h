@@ -20,6 +20,10 @@ struct UvLayout {
   std::vector<Eigen::Vector3d> positions;  //!< per vertex (object space)
   std::vector<Triangle> triangles;
   std::vector<Eigen::Vector2d> corner_uv;  //!< 3 per triangle, in the triangle's corner order
+  //! Per triangle: the page (texture) it lies on; empty = every triangle on page 0. Raster figures
+  //! (coverage, gutter) are computed page by page.
+  std::vector<std::uint32_t> page;
+  bool udim = true;  //!< page p's UVs lie in [p, p+1) x [0, 1] (UDIM tiles); false: every page in [0, 1]^2
 };
 
 struct MetricsOptions {
@@ -27,7 +31,13 @@ struct MetricsOptions {
   bool overlaps = true;    //!< count overlapping triangle pairs (exact test, the costly part)
   bool per_chart = true;   //!< fill AtlasMetrics::chart_metrics
   std::uint64_t max_pair_tests = 50'000'000;  //!< cap on exact overlap tests (uvjudge's default), then a lower bound
+  bool raster = true;      //!< coverage and gutter (a dense texel grid per page; skipped above kMaxRasterResolution)
 };
+
+//! Coverage and gutter keep one 32-bit label per texel of a page: above this resolution they are skipped.
+inline constexpr int kMaxRasterResolution = 4096;
+//! uvjudge caps the gutter at this many texels.
+inline constexpr double kGutterCap = 16.0;
 
 struct ChartMetrics {
   std::uint64_t triangles = 0;
@@ -36,6 +46,7 @@ struct ChartMetrics {
   double qc_mean = 1;
   std::uint64_t flipped = 0;
   double texel_density = 0;  //!< texels per unit length at the resolution
+  std::uint32_t page = 0;    //!< the page (texture) the chart lies on
 };
 
 //! Per-atlas figures, plus the weighted sums needed to combine atlases the way uvjudge's file total does.
@@ -51,6 +62,15 @@ struct AtlasMetrics {
   double fraction_inside = 1;          //!< share of UV vertices inside [0,1]^2
   double seam_length = 0, seam_normalized = 0;
   double texels_per_unit = 0, texel_density_cv = 0;
+  std::uint32_t pages = 1;             //!< pages (textures) the atlas uses: 1 + the largest page index
+  //! Texel centers covered by a triangle (uvjudge coverage), over every page, divided by pages * resolution^2;
+  //! NaN when the raster figures were skipped.
+  double coverage = 0;
+  std::uint64_t covered_texels = 0;    //!< the numerator of coverage
+  //! uvjudge's gutter: the smallest distance (texels) between the centers of texels touched by two different
+  //! charts of one page, capped at kGutterCap; NaN with fewer than two charts on every page or when skipped.
+  double gutter_texels = 0;
+  bool gutter_capped = false;          //!< no two charts came within kGutterCap texels
   std::vector<ChartMetrics> chart_metrics;  //!< per chart, when MetricsOptions::per_chart (lead: renamed from `charts`, which clashed with the count)
   bool overlaps_truncated = false;     //!< max_pair_tests was hit: overlapping_pairs is a lower bound
   // Sums over included triangles (weights = 3D area), for combining atlases.

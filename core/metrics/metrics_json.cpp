@@ -16,7 +16,9 @@ nlohmann::json chart_json(const ChartMetrics& c) {
           {"stretch_linf", real(c.stretch_linf)},
           {"qc_mean", real(c.qc_mean)},
           {"flipped", c.flipped},
-          {"texel_density", real(c.texel_density)}};
+          {"texel_density", real(c.texel_density)},
+          {"texels_per_unit", real(c.texel_density)},
+          {"page", c.page}};
 }
 
 }  // namespace
@@ -45,6 +47,10 @@ nlohmann::json to_json(const AtlasMetrics& m) {
       {"seam_normalized", real(m.seam_normalized)},
       {"texels_per_unit", real(m.texels_per_unit)},
       {"texel_density_cv", real(m.texel_density_cv)},
+      {"pages", m.pages},
+      {"coverage", real(m.coverage)},
+      {"gutter_texels", real(m.gutter_texels)},
+      {"gutter_capped", m.gutter_capped},
   };
   if (!m.chart_metrics.empty()) {
     auto& details = j["charts_detail"] = nlohmann::json::array();

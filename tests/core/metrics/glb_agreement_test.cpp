@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 
 #include "io/scene.h"
 #include "metrics/metrics.h"
+#include "pipeline/job_options.h"
 #include "pipeline/pipeline.h"
 #include "support/corpus.h"
 
@@ -40,14 +42,15 @@ std::vector<Eigen::Vector2d> planar_uv(const TriangleMesh& mesh) {
   return uv;
 }
 
-std::optional<json> judge_glb(std::span<const std::uint8_t> bytes, const std::string& name, int uv_set = 0) {
+std::optional<json> judge_glb(std::span<const std::uint8_t> bytes, const std::string& name, int uv_set = 0,
+                              const std::string& extra = "") {
   const auto tool = corpus::uvjudge();
   if (!tool) return std::nullopt;
   const auto path = std::filesystem::temp_directory_path() /
                     ("unfold_metrics_" + std::to_string(::getpid()) + "_" + name + ".glb");
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   const std::string cmd = "node '" + tool->string() + "' '" + path.string() + "' --uv " +
-                          std::to_string(uv_set) + " --json - --no-validate 2>/dev/null";
+                          std::to_string(uv_set) + " " + extra + " --json - --no-validate 2>/dev/null";
   std::string text;
   if (FILE* pipe = ::popen(cmd.c_str(), "r")) {
     char buf[65536];
@@ -60,6 +63,28 @@ std::optional<json> judge_glb(std::span<const std::uint8_t> bytes, const std::st
 }
 
 double num(const json& j, double if_null = 0.0) { return j.is_number() ? j.get<double>() : if_null; }
+
+//! Coverage (centers; uvjudge's top-left rule may drop a center exactly on an outer edge that our closed test
+//! keeps) and the gutter (exact) of a unit that uvjudge rasterized.
+void expect_raster(const AtlasMetrics& m, const json& u) {
+  if (!u["packing"]["coverage"].is_number()) return;  // not alone in its group: see the group
+  EXPECT_NEAR(m.coverage, u["packing"]["coverage"].get<double>(), 2e-4) << "coverage";
+  if (u["gutter"].is_object() && u["gutter"]["texels"].is_number()) {
+    EXPECT_NEAR(m.gutter_texels, u["gutter"]["texels"].get<double>(), 1e-9) << "gutter";
+    EXPECT_EQ(m.gutter_capped, u["gutter"]["capped"].get<bool>()) << "gutter capped";
+  } else {
+    EXPECT_TRUE(std::isnan(m.gutter_texels)) << "gutter: uvjudge has none";
+  }
+}
+
+void expect_report_raster(const json& ours, const json& theirs, bool one_page = true) {
+  EXPECT_NEAR(num(ours["coverage"]), num(theirs["packing"]["coverage"]), 2e-4) << "coverage";
+  if (theirs["gutter"].is_object() && theirs["gutter"]["texels"].is_number())
+    EXPECT_NEAR(num(ours["gutter_texels"], -1), theirs["gutter"]["texels"].get<double>(), 1e-9) << "gutter";
+  else
+    EXPECT_TRUE(ours["gutter_texels"].is_null());
+  if (one_page) EXPECT_EQ(ours["pages"], 1);
+}
 
 void expect_unit(const AtlasMetrics& m, const json& u, double p95_tol, const std::string& what) {
   SCOPED_TRACE(what);
@@ -81,6 +106,7 @@ void expect_unit(const AtlasMetrics& m, const json& u, double p95_tol, const std
   close(m.fraction_inside, num(u["packing"]["fractionInside"], 1), 1e-9, "fractionInside");
   close(m.seam_length, num(u["seams"]["length"]), 1e-6, "seams.length");
   close(m.texels_per_unit, num(u["texelDensity"]["texelsPerUnit"]), 1e-6, "texelsPerUnit");
+  expect_raster(m, u);
 }
 
 void expect_file_agreement(const std::string& rel) {
@@ -154,6 +180,67 @@ TEST(UvjudgeGlbAgreement, PipelineReportAgreesWithJudgeOfItsOutput) {
   within(ours["qc_mean"], t["angle"]["qcMean"], "qcMean");
   within(ours["packing_efficiency"], t["packing"]["efficiencyUnitSquare"], "efficiencyUnitSquare");
   within(ours["seam_length"], t["seams"]["length"], "seams.length");
+  expect_report_raster(ours, t);
+}
+
+//! The raster figures of the service's report on its own output of `rel` against uvjudge's, per primitive.
+void expect_pipeline_raster(const std::string& rel, const json& options, const std::string& atlas) {
+  const auto bytes = corpus::read(rel);
+  JobRequest request;
+  request.input = bytes;
+  auto parsed = parse_job_options(options);
+  ASSERT_TRUE(parsed.has_value());
+  request.options = *parsed;
+  RunContext run;
+  const auto result = run_job(request, run);
+  ASSERT_TRUE(result.has_value()) << result.error().message;
+  const int uv_set = result->metrics["primitives"][0]["uv_set"];
+  if (const char* dump = std::getenv("UNFOLD_DUMP_DIR"))
+    std::ofstream(std::string(dump) + "/" + atlas + ".glb", std::ios::binary)
+        .write(reinterpret_cast<const char*>(result->output.data()), result->output.size());
+  const auto report = judge_glb(result->output, "raster_" + std::filesystem::path(rel).stem().string(), uv_set,
+                                "--atlas " + atlas);
+  if (!report) GTEST_SKIP() << "uvjudge or node not available";
+  ASSERT_TRUE(report->contains("total"));
+  std::printf("  uvjudge %s --atlas %s: %s\n", rel.c_str(), atlas.c_str(), (*report)["summary"].get<std::string>().c_str());
+  std::printf("  ours: pages %d coverage %.6f gutter %s\n", result->metrics["summary"]["pages"].get<int>(),
+              num(result->metrics["summary"]["coverage"]), result->metrics["summary"]["gutter_texels"].dump().c_str());
+  bool one_uv_set = true;  // uvjudge judges one TEXCOORD_n: "auto" may pick different sets per primitive
+  for (const auto& p : result->metrics["primitives"]) one_uv_set = one_uv_set && p["uv_set"] == uv_set;
+  if (atlas == "primitive") {
+    const auto& prims = result->metrics["primitives"];
+    ASSERT_EQ(prims.size(), (*report)["primitives"].size());
+    for (std::size_t i = 0; i < prims.size(); ++i) {
+      SCOPED_TRACE("primitive " + std::to_string(i));
+      if (prims[i]["uv_set"] != uv_set) continue;
+      expect_report_raster(prims[i], (*report)["primitives"][i]);
+    }
+  } else {
+    ASSERT_TRUE(one_uv_set) << "pick a file whose primitives all get the same uv_set";
+    ASSERT_TRUE(result->metrics.contains("atlases"));
+    const auto& ours = result->metrics["atlases"];
+    ASSERT_EQ(ours.size(), (*report)["groups"].size());
+    for (std::size_t g = 0; g < ours.size(); ++g) {
+      SCOPED_TRACE("atlas " + std::to_string(g));
+      expect_report_raster(ours[g], (*report)["groups"][g]);
+      EXPECT_EQ(ours[g]["overlapping_pairs"], (*report)["groups"][g]["overlaps"]["pairs"]);
+    }
+  }
+  if (one_uv_set) expect_report_raster(result->metrics["summary"], (*report)["total"], false);
+}
+
+TEST(UvjudgeGlbAgreement, PipelineRasterFiguresOnTheCorpus) {
+  for (const char* rel : {"scans/spot.glb", "assets/Duck.glb", "assets/KenneyAlien.glb", "assets/CesiumMilkTruck.glb"}) {
+    if (!corpus::root() || !std::filesystem::exists(*corpus::root() / rel)) continue;
+    SCOPED_TRACE(rel);
+    expect_pipeline_raster(rel, json::object(), "primitive");
+  }
+}
+
+TEST(UvjudgeGlbAgreement, SharedAtlasRasterFigures) {
+  UNFOLD_REQUIRE_CORPUS_FILE("assets/KenneyAlien.glb");
+  expect_pipeline_raster("assets/KenneyAlien.glb", json{{"atlas", "file"}}, "file");
+  expect_pipeline_raster("assets/KenneyAlien.glb", json{{"atlas", "mesh"}}, "mesh");
 }
 
 }  // namespace

@@ -284,13 +284,17 @@ TEST(MetricsJson, HasExactlyTheContractKeys) {
                                        "seam_normalized",
                                        "texels_per_unit",
                                        "texel_density_cv",
+                                       "pages",
+                                       "coverage",
+                                       "gutter_texels",
+                                       "gutter_capped",
                                        "charts_detail"};
   auto j = to_json(m);
   std::set<std::string> keys;
   for (const auto& [k, v] : j.items()) keys.insert(k);
   EXPECT_EQ(keys, expected);
   ASSERT_EQ(j["charts_detail"].size(), 1u);
-  EXPECT_EQ(j["charts_detail"][0].size(), 8u);
+  EXPECT_EQ(j["charts_detail"][0].size(), 10u);
   EXPECT_EQ(j["charts_detail"][0]["triangles"], 1);
   m.chart_metrics.clear();
   m.qc_max = INFINITY;

@@ -81,6 +81,7 @@ json document(const AtlasMetrics& m) {
   json summary = to_json(combine_atlases(std::span(&m, 1)));
   summary["timings"] = {{"import", 0.1}, {"segment", 0.2},  {"unfold", 0.3}, {"pack", 0.1},
                         {"export", 0.1}, {"metrics", 0.05}, {"total", 0.85}};
+  summary["charts_scaled_down"] = 0;  // added by the pipeline's report
   json prim = to_json(m);
   prim.update({{"mesh", 0}, {"primitive", 0}, {"uv_set", 1}, {"vertices_in", 16}, {"vertices_out", 16},
                {"compression", "none"}});
@@ -131,8 +132,12 @@ TEST(MetricsSchema, ListsExactlyTheKeysOfToJson) {
   for (const char* k : {"mesh", "primitive", "uv_set", "vertices_in", "vertices_out", "compression"})
     prim.erase(k);
   EXPECT_EQ(prim, atlas);
+  auto shared = keys_of(s["$defs"]["atlas"]["properties"]);  // a shared atlas: the atlas keys + its members
+  shared.erase("primitives");
+  EXPECT_EQ(shared, atlas);
   atlas.erase("charts_detail");
   atlas.insert("timings");
+  atlas.insert("charts_scaled_down");
   EXPECT_EQ(keys_of(s["$defs"]["summary"]["properties"]), atlas);
   required.clear();
   for (const auto& r : s["$defs"]["summary"]["required"]) required.insert(r);

@@ -109,6 +109,16 @@ void expect_agreement(const UvLayout& layout, const std::string& name) {
   expect_close(m->seam_normalized, num(t["seams"]["normalized"]), "seams.normalized");
   expect_close(m->texels_per_unit, num(t["texelDensity"]["texelsPerUnit"]), "texelsPerUnit");
   expect_close(m->texel_density_cv, num(t["texelDensity"]["chartCV"]), "chartCV");
+  // Raster figures: coverage counts centers (uvjudge's top-left rule may drop a center exactly on an outer
+  // edge that our closed test keeps), the gutter is exact.
+  EXPECT_EQ(m->pages, 1u);
+  EXPECT_NEAR(m->coverage, num(t["packing"]["coverage"]), 2e-4) << "coverage";
+  if (t["gutter"].is_object() && t["gutter"]["texels"].is_number()) {
+    EXPECT_NEAR(m->gutter_texels, t["gutter"]["texels"].get<double>(), 1e-9) << "gutter";
+    EXPECT_EQ(m->gutter_capped, t["gutter"]["capped"].get<bool>());
+  } else {
+    EXPECT_TRUE(std::isnan(m->gutter_texels)) << "gutter: uvjudge has none";
+  }
 }
 
 Eigen::Vector2d planar(const Eigen::Vector3d& p) { return {0.5 + 0.45 * p.x(), 0.5 + 0.45 * p.y()}; }
