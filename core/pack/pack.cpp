@@ -104,7 +104,7 @@ PackResult finish(const Problem& p, double scale, const Corners& corners) {
 Eigen::Vector2d Placement::apply(const Eigen::Vector2d& uv, double scale) const {
   const double c = std::cos(rotation), s = std::sin(rotation);
   const Eigen::Vector2d turned(c * uv.x() - s * uv.y(), s * uv.x() + c * uv.y());
-  return scale * turned + translation;
+  return scale * shrink * turned + translation;
 }
 
 Result<PackResult> pack_boxes(const std::vector<PackChart>& charts, const PackOptions& options, RunContext& run) {
@@ -181,6 +181,18 @@ Result<PackResult> pack(const std::vector<PackChart>& charts, const PackOptions&
   UNFOLD_RETURN_IF_ERROR(check_triangles(charts));
   if (options.mip_levels < 0 || options.mip_levels > 8)
     return fail(Errc::invalid_argument, "pack: mip_levels must be 0..8", "/mip_levels");
+  if (charts.empty()) return PackResult{};
+  if (options.texels_per_unit > 0.0) {
+    if (!std::isfinite(options.texels_per_unit))
+      return fail(Errc::invalid_argument, "pack: texels_per_unit must be finite", "/texels_per_unit");
+    for (const PackChart& c : charts)
+      if (c.triangles.empty())
+        return fail(Errc::invalid_argument, "pack: a fixed texel density needs the charts' triangles");
+    return raster_pack_pages(charts, options, run);
+  }
+  if (options.texels_per_unit < 0.0)
+    return fail(Errc::invalid_argument, "pack: texels_per_unit must be > 0 (or 0 to fill the square)",
+                "/texels_per_unit");
   PackOptions boxes = options;  // the box packer keeps the mip-level gap as a wider padding
   boxes.padding = raster_gap(options);
   if (options.resolution <= 2 * boxes.padding + 1) boxes.padding = options.padding;

@@ -19,6 +19,12 @@ enum class PackRotation {
   any,      //!< 16 angles plus the minimum-area-box angle and its quarter turn
 };
 
+//! How pages of a fixed-density atlas are written to UVs (the packer only reports each chart's page).
+enum class PageLayout {
+  udim,      //!< page p's UVs lie in [p, p+1) x [0, 1] (UDIM tile 1001 + p)
+  separate,  //!< every page in [0, 1]^2; the page of each chart is only in the metrics
+};
+
 struct PackOptions {
   int resolution = 1024;  //!< texels along one side of the atlas; padding is measured at this resolution
   int padding = 2;        //!< empty texels kept between charts and between a chart and the border
@@ -28,6 +34,11 @@ struct PackOptions {
                        //!< (padding+1) * 2^mip_levels - 1 texels, border padding * 2^mip_levels, origins on
                        //!< multiples of 2^mip_levels)
   bool block_align = false;  //!< chart origins on 4x4 texel blocks (block-compressed textures)
+  //! > 0: a fixed texel density instead of filling the square: one chart unit spans this many texels at
+  //! `resolution`. Charts that do not fit page 0 go to further pages; a chart larger than a page is scaled
+  //! down to fit one (PackResult::scaled_down), never cut. 0: the largest common scale that fits one page.
+  double texels_per_unit = 0.0;
+  PageLayout pages = PageLayout::udim;  //!< applied by the pipeline when it writes the placed UVs
 };
 
 //! One chart to place: its UV points in 3D length units (all charts at one common scale), and its triangles
@@ -42,6 +53,7 @@ struct PackChart {
 struct Placement {
   double rotation = 0.0;  //!< radians
   Eigen::Vector2d translation = Eigen::Vector2d::Zero();
+  double shrink = 1.0;  //!< < 1 only for a chart scaled down to fit a page at a fixed texel density
   Eigen::Vector2d apply(const Eigen::Vector2d& uv, double scale) const;
 };
 
@@ -51,9 +63,13 @@ struct PackResult {
   double efficiency = 0.0;  //!< packer's view: placed triangle area (raster packer) or bounding-box area (box
                             //!< packer) over the unit square
   bool raster = false;      //!< true when the raster packer placed the charts
+  std::vector<std::uint32_t> page;  //!< per chart: its page (empty: every chart on page 0)
+  std::uint32_t pages = 1;          //!< pages used
+  std::uint64_t scaled_down = 0;    //!< charts larger than a page at the fixed density, scaled down to fit
 };
 
-//! Places the charts with the raster packer (pack/raster_pack.h) when every chart has triangles and there are
+//! With options.texels_per_unit > 0: raster_pack_pages (pack/raster_pack.h) at that density. Else places the
+//! charts with the raster packer (pack/raster_pack.h) when every chart has triangles and there are
 //! at most kMaxRasterCharts of them, else with the box packer. Deterministic.
 //! Precondition: resolution > 2*padding + 1.
 Result<PackResult> pack(const std::vector<PackChart>& charts, const PackOptions& options, RunContext& run);

@@ -1,6 +1,7 @@
 #include "pack/raster_pack.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -237,16 +238,8 @@ PackResult finish(const Problem& p, double scale, const Layout& layout) {
   return out;
 }
 
-}  // namespace
-
-int raster_gap(const PackOptions& options) { return (options.padding + 1) * (1 << options.mip_levels) - 1; }
-int raster_border(const PackOptions& options) { return options.padding * (1 << options.mip_levels); }
-int raster_alignment(const PackOptions& options) {
-  return std::max(options.block_align ? 4 : 1, 1 << options.mip_levels);
-}
-
-Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackOptions& options, double start,
-                               RunContext& run) {
+//! The charts' rotations and order (largest area first, ties by index) and the gaps of `options`.
+Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOptions& options) {
   Problem p;
   p.charts = &charts;
   p.resolution = options.resolution;
@@ -263,6 +256,64 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
   std::iota(p.order.begin(), p.order.end(), std::size_t{0});
   std::stable_sort(p.order.begin(), p.order.end(), [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
   if (!(p.area > 0.0)) return fail(Errc::unprocessable, "pack: the charts have no area to rasterize");
+  return p;
+}
+
+//! One page of a fixed-density atlas: its coverage and the texels its charts' masks hold.
+struct Page {
+  Coverage coverage;
+  std::int64_t used = 0;
+};
+
+//! The best spot of chart `c` on `page` over its rotations at `scale` (as try_scale), with its mask.
+std::optional<std::pair<Spot, RotatedMask>> find_on_page(const Problem& p, std::size_t c, double scale,
+                                                         const Page& page) {
+  const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
+  std::optional<Spot> best;
+  RotatedMask best_mask;
+  for (std::size_t r = 0; r < p.rotations[c].size(); ++r) {
+    RotatedMask m;
+    m.rotation = p.rotations[c][r];
+    m.mask = rasterize_chart((*p.charts)[c].points, (*p.charts)[c].triangles, m.rotation, scale, side + 1);
+    if (m.mask.bits.width() == 0) continue;
+    std::int64_t texels = 0;
+    for (int y = 0; y < m.mask.bits.height(); ++y) texels += m.mask.bits.count_row(y);
+    if (texels > std::int64_t{side} * side - page.used) continue;  // not enough free texels left
+    m.runs = row_runs(m.mask.bits, m.key_row);
+    const int max_top = best ? best->y + best_mask.mask.bits.height() : 1 << 30;
+    auto spot = page.coverage.find(m, lo, hi, p.step, max_top);
+    if (!spot) continue;
+    const int top = spot->y + m.mask.bits.height();
+    if (best && (top > max_top || (top == max_top && spot->x >= best->x))) continue;
+    best = Spot{static_cast<int>(r), spot->x, spot->y};
+    best_mask = std::move(m);
+  }
+  if (!best) return std::nullopt;
+  return std::pair<Spot, RotatedMask>{*best, std::move(best_mask)};
+}
+
+void place_on_page(const Problem& p, const std::pair<Spot, RotatedMask>& found, Page& page) {
+  const Bitmap& bits = found.second.mask.bits;
+  page.coverage.place(bits.dilated(p.gap), found.first.x, found.first.y);
+  for (int y = 0; y < bits.height(); ++y) page.used += bits.count_row(y);
+}
+
+//! Scale factors tried for a chart that does not fit an empty page, each kShrink of the previous.
+constexpr int kMaxPageShrinkSteps = 60;
+
+}  // namespace
+
+int raster_gap(const PackOptions& options) { return (options.padding + 1) * (1 << options.mip_levels) - 1; }
+int raster_border(const PackOptions& options) { return options.padding * (1 << options.mip_levels); }
+int raster_alignment(const PackOptions& options) {
+  return std::max(options.block_align ? 4 : 1, 1 << options.mip_levels);
+}
+
+Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackOptions& options, double start,
+                               RunContext& run) {
+  auto problem = make_problem(charts, options);
+  if (!problem) return std::unexpected(problem.error());
+  const Problem& p = *problem;
 
   // The scale search runs on a half-resolution atlas (about 4x cheaper); the full-resolution layout then
   // starts at the scale found there and shrinks until it fits.
@@ -284,6 +335,53 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
     if (*attempt) return finish(p, scale, **attempt);
   }
   return fail(Errc::unprocessable, "pack: the charts do not fit in the atlas at full resolution");
+}
+
+}  // namespace unfold
+
+namespace unfold {
+
+Result<PackResult> raster_pack_pages(const std::vector<PackChart>& charts, const PackOptions& options,
+                                     RunContext& run) {
+  auto problem = make_problem(charts, options);
+  if (!problem) return std::unexpected(problem.error());
+  const Problem& p = *problem;
+  const double scale = options.texels_per_unit;
+  std::vector<Page> pages;
+  PackResult out;
+  out.raster = true;
+  out.scale = scale / p.resolution;
+  out.placements.resize(charts.size());
+  out.page.assign(charts.size(), 0);
+  for (std::size_t k = 0; k < p.order.size(); ++k) {
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    run.progress("pack", static_cast<double>(k) / p.order.size());
+    const std::size_t c = p.order[k];
+    std::optional<std::pair<Spot, RotatedMask>> found;
+    std::size_t target = 0;
+    for (; target < pages.size() && !found; ++target) found = find_on_page(p, c, scale, pages[target]);
+    if (found) --target;
+    double shrink = 1.0;
+    if (!found) {  // a new page; a chart too large even for an empty page is scaled down until it fits
+      pages.push_back(Page{Coverage(p.resolution, p.gap), 0});
+      target = pages.size() - 1;
+      for (int step = 0;; ++step) {
+        found = find_on_page(p, c, scale * shrink, pages[target]);
+        if (found || step + 1 >= kMaxPageShrinkSteps) break;
+        shrink *= kShrink;
+      }
+      if (!found) return fail(Errc::unprocessable, "pack: a chart does not fit an empty page even scaled down");
+      if (shrink < 1.0) ++out.scaled_down;
+    }
+    place_on_page(p, *found, pages[target]);
+    const Eigen::Vector2d origin(found->first.x, found->first.y);
+    out.placements[c] = Placement{found->second.rotation, (found->second.mask.shift + origin) / p.resolution, shrink};
+    out.page[c] = static_cast<std::uint32_t>(target);
+    out.efficiency += out.scale * out.scale * shrink * shrink * triangle_area(charts[c]);
+  }
+  out.pages = static_cast<std::uint32_t>(std::max<std::size_t>(1, pages.size()));
+  out.efficiency /= out.pages;
+  return out;
 }
 
 }  // namespace unfold

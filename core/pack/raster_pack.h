@@ -18,6 +18,13 @@ namespace unfold {
 Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackOptions& options, double start,
                                RunContext& run);
 
+//! Fixed density: every chart rasterized at options.texels_per_unit texels per chart unit, largest first, each
+//! to the first page (in page order) where it finds a place, a new page when none has room; a chart that
+//! does not fit an empty page is scaled down (Placement::shrink) until it does. Deterministic.
+//! Precondition: as raster_pack, and options.texels_per_unit > 0.
+Result<PackResult> raster_pack_pages(const std::vector<PackChart>& charts, const PackOptions& options,
+                                     RunContext& run);
+
 //! The gap kept between the texel masks of two charts (Chebyshev, texels) and from the border, for `options`.
 int raster_gap(const PackOptions& options);
 int raster_border(const PackOptions& options);
