@@ -15,6 +15,7 @@ const std::map<std::string_view, std::string> kOptionFlags = {
     {"--segmentation", "segmentation"}, {"--compression", "compression"},
     {"--draco-position-bits", "draco_position_bits"}, {"--draco-normal-bits", "draco_normal_bits"},
     {"--draco-uv-bits", "draco_uv_bits"},
+    {"--texels-per-unit", "texels_per_unit"}, {"--pages", "pages"}, {"--atlas", "atlas"},
 };
 
 // A whole decimal integer in [low, high].
@@ -100,6 +101,11 @@ Job options (the same names and ranges as the HTTP API, see proto/schemas/option
                        plus the minimum-area-box angle)
   --mip-levels N       keep charts `padding` apart down to mip level N, 0..8 (default 0; origins on 2^N)
   --block-align BOOL   true: chart origins on 4x4 texel blocks (default false)
+  --texels-per-unit X  fixed texel density (texels per world unit at --resolution) instead of filling the
+                       square; charts spill onto further pages, too-large charts are scaled down
+  --pages MODE         udim (default: page p in u [p, p+1)) or separate (every page in [0,1], page per
+                       chart in the metrics)
+  --atlas SCOPE        primitive (default), mesh or file: which primitives share one atlas
   --uv-set auto|N      write the UVs to TEXCOORD_N; auto = the first free set (default auto)
   --format glb|gltf    output container (default glb; gltf embeds the buffer as a data URI)
   --compression MODE   auto (default: Draco inputs come back Draco-compressed), none, or draco

@@ -6,9 +6,11 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "io/accessor.h"
 #include "io/draco_decode.h"
@@ -346,6 +348,45 @@ Status read_meshes(const json& gltf, const ReadOptions& options, Scene& scene, D
   return {};
 }
 
+//! cbrt(|det|) of a node's local linear part (TRS: the scale's product; rotation has det 1), 1 when absent.
+double node_scale(const json& node) {
+  if (node.contains("skin")) return 1.0;  // skinned meshes are in their bind pose
+  double det = 1.0;
+  if (node.contains("matrix") && node["matrix"].is_array() && node["matrix"].size() == 16) {
+    const auto& m = node["matrix"];
+    const auto at = [&](int r, int c) { return m[c * 4 + r].is_number() ? m[c * 4 + r].get<double>() : 0.0; };
+    det = at(0, 0) * (at(1, 1) * at(2, 2) - at(1, 2) * at(2, 1)) - at(0, 1) * (at(1, 0) * at(2, 2) - at(1, 2) * at(2, 0)) +
+          at(0, 2) * (at(1, 0) * at(2, 1) - at(1, 1) * at(2, 0));
+  } else if (node.contains("scale") && node["scale"].is_array() && node["scale"].size() == 3) {
+    for (const auto& v : node["scale"]) det *= v.is_number() ? v.get<double>() : 1.0;
+  }
+  const double s = std::cbrt(std::abs(det));
+  return std::isfinite(s) && s > 0 ? s : 1.0;
+}
+
+//! Per mesh: the largest world scale over the nodes that use it (the product of node_scale up the parents).
+std::vector<double> mesh_world_scales(const json& gltf, std::size_t meshes) {
+  std::vector<double> out(meshes, 0.0);
+  const json empty = json::array();
+  const json& nodes = gltf.contains("nodes") && gltf["nodes"].is_array() ? gltf["nodes"] : empty;
+  std::vector<std::size_t> parent(nodes.size(), SIZE_MAX);
+  for (std::size_t n = 0; n < nodes.size(); ++n)
+    if (nodes[n].is_object() && nodes[n].contains("children") && nodes[n]["children"].is_array())
+      for (const auto& c : nodes[n]["children"])
+        if (c.is_number_unsigned() && c.get<std::size_t>() < nodes.size()) parent[c.get<std::size_t>()] = n;
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    if (!nodes[n].is_object() || !nodes[n].contains("mesh") || !nodes[n]["mesh"].is_number_unsigned()) continue;
+    const std::size_t mesh = nodes[n]["mesh"].get<std::size_t>();
+    if (mesh >= meshes) continue;
+    double scale = 1.0;
+    for (std::size_t k = n, steps = 0; k != SIZE_MAX && steps <= nodes.size(); k = parent[k], ++steps)
+      scale *= node_scale(nodes[k]);  // `steps` bounds a (malformed) cycle
+    out[mesh] = std::max(out[mesh], scale);
+  }
+  for (double& s : out) s = s > 0 ? s : 1.0;
+  return out;
+}
+
 }  // namespace
 
 Result<Scene> read_gltf(std::span<const std::uint8_t> bytes, InputFormat format, const ReadOptions& options) {
@@ -367,6 +408,9 @@ Result<Scene> read_gltf(std::span<const std::uint8_t> bytes, InputFormat format,
   Scene scene;
   scene.format = format;
   UNFOLD_RETURN_IF_ERROR(read_meshes(doc->json, options, scene, *doc));
+  const std::size_t meshes = doc->json.contains("meshes") ? doc->json["meshes"].size() : 0;
+  const std::vector<double> scales = mesh_world_scales(doc->json, meshes);
+  for (ScenePrimitive& p : scene.primitives) p.world_scale = p.mesh < scales.size() ? scales[p.mesh] : 1.0;
   scene.document = std::move(doc);
   return scene;
 }

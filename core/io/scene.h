@@ -26,6 +26,9 @@ struct ScenePrimitive {
   //! (strips and fans expanded, restart-degenerate strip/fan triangles dropped, as the glTF spec implies).
   TriangleMesh mesh_data;
   int uv_sets = 0;  //!< how many TEXCOORD_n the primitive already has
+  //! Object to world length factor: cbrt(|det|) of the linear part of the world matrix of the nodes that
+  //! use the mesh, the largest when several do; 1 when none does, for skinned nodes and for .drc.
+  double world_scale = 1.0;
 };
 
 struct Document;  //!< opaque: the parsed glTF (or the decoded Draco mesh) and its binary data

@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "metrics/metrics.h"
-#include "pack/pack.h"
 #include "param/param.h"
 #include "segment/segment.h"
 
@@ -22,11 +21,6 @@ constexpr double kMaxChartStretch = 1.25;
 //! Charts whose mean angle distortion exceeds this are split: on coarse curved meshes the curvature sits
 //! in few vertices and even a conformal map cannot keep the triangles' angles.
 constexpr double kMaxChartQc = 1.2;
-
-struct FlatChart {
-  Chart chart;
-  ChartUv uv;
-};
 
 class StageTimer {
  public:
@@ -146,93 +140,43 @@ Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas at
   return flat;
 }
 
-// Writes the packed chart UVs to the corners of their faces (glTF v axis pointing down).
-void assign_corner_uvs(const Topology& topology, const std::vector<FlatChart>& charts, const PackResult& packed,
-                       std::vector<Eigen::Vector2d>& corner_uv, std::vector<Eigen::Vector2d>& vertex_uv) {
-  for (std::size_t c = 0; c < charts.size(); ++c) {
-    const Chart& chart = charts[c].chart;
-    for (std::size_t t = 0; t < chart.triangles.size(); ++t) {
-      const FaceIndex face = chart.to_mesh_face[t];
-      for (int k = 0; k < 3; ++k) {
-        const VertexIndex local = chart.triangles[t][k];
-        Eigen::Vector2d uv = packed.placements[c].apply(charts[c].uv.uv[local], packed.scale);
-        uv.y() = 1.0 - uv.y();
-        // Chart corners follow the face's corner order; match by welded vertex to be independent of it.
-        for (int j = 0; j < 3; ++j)
-          if (topology.faces[face][j] == chart.to_mesh_vertex[local]) corner_uv[3 * face + j] = uv;
-        Eigen::Vector2d& first = vertex_uv[chart.to_mesh_vertex[local]];
-        if (std::isnan(first.x())) first = uv;
-      }
-    }
-  }
-}
-
-// Degenerate faces get all three corners at one UV point of a neighbouring chart: zero UV area, so they
-// cannot flip, overlap or widen the gutter, and the file still has a UV on every corner.
-void collapse_degenerate_faces(const Topology& topology, const PackOptions& pack, std::vector<Eigen::Vector2d>& corner_uv,
-                               const std::vector<Eigen::Vector2d>& vertex_uv) {
-  const double border = (pack.padding + 0.5) / pack.resolution;
-  for (FaceIndex f = 0; f < topology.faces.size(); ++f) {
-    if (!topology.degenerate[f]) continue;
-    Eigen::Vector2d point(border, border);
-    for (int k = 0; k < 3; ++k)
-      if (!std::isnan(vertex_uv[topology.faces[f][k]].x())) {
-        point = vertex_uv[topology.faces[f][k]];
-        break;
-      }
-    for (int k = 0; k < 3; ++k) corner_uv[3 * f + k] = point;
-  }
-}
-
 }  // namespace
 
-Result<PrimitiveAtlas> build_atlas(const TriangleMesh& mesh, const JobOptions& options, RunContext& run,
-                                   StageTimes& times) {
-  PrimitiveAtlas result;
-  Topology topology;
+Result<UnfoldedPrimitive> unfold_primitive(const TriangleMesh& mesh, const JobOptions& options, RunContext& run,
+                                           StageTimes& times) {
+  UnfoldedPrimitive result;
+  result.mesh = &mesh;
   Atlas atlas;
   {
     StageTimer timer(times.segment);
     run.progress("segment", 0.0);
     auto built = build_topology(mesh, run);
     if (!built) return std::unexpected(built.error());
-    topology = std::move(*built);
-    auto segmented = segment(topology, options.segment, run);
+    result.topology = std::move(*built);
+    auto segmented = segment(result.topology, options.segment, run);
     if (!segmented) return std::unexpected(segmented.error());
     atlas = std::move(*segmented);
   }
-  result.repairs = topology.repairs;
+  result.repairs = result.topology.repairs;
   result.gate.charts_segmented = atlas.charts.size();
   result.gate.cones = atlas.cones;
-
-  std::vector<FlatChart> charts;
   {
     StageTimer timer(times.unfold);
-    auto flat = flatten_charts(topology, std::move(atlas), options.method, run, result.gate);
+    auto flat = flatten_charts(result.topology, std::move(atlas), options.method, run, result.gate);
     if (!flat) return std::unexpected(flat.error());
-    charts = std::move(*flat);
+    result.charts = std::move(*flat);
   }
-  result.gate.charts_final = charts.size();
-
-  StageTimer timer(times.pack);
-  run.progress("pack", 0.0);
-  PackResult packed;
-  if (!charts.empty()) {
-    std::vector<PackChart> boxes(charts.size());
-    for (std::size_t c = 0; c < charts.size(); ++c) boxes[c].points = charts[c].uv.uv;
-    for (std::size_t c = 0; c < charts.size(); ++c) boxes[c].triangles = charts[c].chart.triangles;
-    auto placed = pack(boxes, options.pack, run);
-    if (!placed) return std::unexpected(placed.error());
-    packed = std::move(*placed);
-  }
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  result.uv.corner_uv.assign(3 * mesh.triangles.size(), Eigen::Vector2d(nan, nan));
-  std::vector<Eigen::Vector2d> vertex_uv(topology.positions.size(), Eigen::Vector2d(nan, nan));
-  assign_corner_uvs(topology, charts, packed, result.uv.corner_uv, vertex_uv);
-  collapse_degenerate_faces(topology, options.pack, result.uv.corner_uv, vertex_uv);
-  // The file stores float32: round here so that the metrics measure exactly the UVs that are written.
-  for (Eigen::Vector2d& uv : result.uv.corner_uv) uv = uv.cast<float>().cast<double>();
+  result.gate.charts_final = result.charts.size();
   return result;
+}
+
+Result<PrimitiveAtlas> build_atlas(const TriangleMesh& mesh, const JobOptions& options, RunContext& run,
+                                   StageTimes& times) {
+  auto unfolded = unfold_primitive(mesh, options, run, times);
+  if (!unfolded) return std::unexpected(unfolded.error());
+  auto packed = pack_primitives(std::span<const UnfoldedPrimitive>(&*unfolded, 1), options, run, times);
+  if (!packed) return std::unexpected(packed.error());
+  return std::move(packed->front());
 }
 
 }  // namespace unfold

@@ -2,11 +2,15 @@
 //! One primitive's atlas: topology, charts, flattening behind the quality gate, packing, corner UVs.
 
 #include <cstdint>
+#include <span>
+#include <vector>
 
 #include "common/result.h"
 #include "common/run_context.h"
 #include "io/scene.h"
+#include "mesh/chart.h"
 #include "mesh/topology.h"
+#include "param/param.h"
 #include "pipeline/job_options.h"
 
 namespace unfold {
@@ -30,13 +34,44 @@ struct GateReport {
 };
 
 struct PrimitiveAtlas {
-  PrimitiveUv uv;  //!< 3 corner UVs per triangle, in [0,1]^2, v pointing down the image (glTF convention)
+  //! 3 corner UVs per triangle, v pointing down the image (glTF convention), in [0,1]^2 of the chart's page,
+  //! shifted by the page index in u with pages "udim"
+  PrimitiveUv uv;
   TopologyRepairs repairs;
   GateReport gate;
+  std::vector<std::uint32_t> page;       //!< per triangle: the page it lies on
+  std::uint32_t pages = 1;               //!< pages of the atlas this primitive is packed in
+  std::uint64_t charts_scaled_down = 0;  //!< this primitive's charts scaled down to fit a page
 };
 
-//! Builds the atlas of one triangle primitive in its own unit square.
+//! Builds the atlas of one triangle primitive in its own unit square (unfold_primitive + pack_primitives).
 Result<PrimitiveAtlas> build_atlas(const TriangleMesh& mesh, const JobOptions& options, RunContext& run,
                                    StageTimes& times);
+
+//! A flattened chart: the chart and its UVs in 3D length units of the primitive's object space.
+struct FlatChart {
+  Chart chart;
+  ChartUv uv;
+};
+
+//! One primitive segmented and unfolded, before packing.
+struct UnfoldedPrimitive {
+  const TriangleMesh* mesh = nullptr;
+  Topology topology;
+  std::vector<FlatChart> charts;
+  TopologyRepairs repairs;
+  GateReport gate;
+  double world_scale = 1.0;  //!< object to world length factor (ScenePrimitive::world_scale)
+};
+
+//! Topology, charts and flattening behind the quality gate of one primitive.
+Result<UnfoldedPrimitive> unfold_primitive(const TriangleMesh& mesh, const JobOptions& options, RunContext& run,
+                                           StageTimes& times);
+
+//! Packs the charts of every member together into one atlas (their UVs scaled to world units first, so that
+//! one texel density holds across members) and writes each member's corner UVs. One result per member.
+Result<std::vector<PrimitiveAtlas>> pack_primitives(std::span<const UnfoldedPrimitive> members,
+                                                    const JobOptions& options, RunContext& run,
+                                                    StageTimes& times);
 
 }  // namespace unfold

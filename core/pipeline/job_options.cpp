@@ -169,6 +169,39 @@ Status parse_block_align(const json& value, JobOptions& options) {
   return {};
 }
 
+Status parse_texels_per_unit(const json& value, JobOptions& options) {
+  const char* expected = "a number > 0 and <= 1e6 (texels per world unit)";
+  if (!value.is_number()) return bad_option("texels_per_unit", expected, value);
+  const double x = value.get<double>();
+  if (!(x > 0.0 && x <= 1e6)) return bad_option("texels_per_unit", expected, value);
+  options.pack.texels_per_unit = x;
+  return {};
+}
+
+Status parse_pages(const json& value, JobOptions& options) {
+  if (value == "udim") options.pack.pages = PageLayout::udim;
+  else if (value == "separate") options.pack.pages = PageLayout::separate;
+  else return bad_option("pages", "\"udim\" or \"separate\"", value);
+  return {};
+}
+
+Status parse_atlas(const json& value, JobOptions& options) {
+  if (value == "primitive") options.atlas = AtlasScope::primitive;
+  else if (value == "mesh") options.atlas = AtlasScope::mesh;
+  else if (value == "file") options.atlas = AtlasScope::file;
+  else return bad_option("atlas", "\"primitive\", \"mesh\" or \"file\"", value);
+  return {};
+}
+
+const char* atlas_name(AtlasScope scope) {
+  switch (scope) {
+    case AtlasScope::mesh: return "mesh";
+    case AtlasScope::file: return "file";
+    case AtlasScope::primitive: break;
+  }
+  return "primitive";
+}
+
 const char* rotation_name(PackRotation rotation) {
   switch (rotation) {
     case PackRotation::none: return "none";
@@ -186,6 +219,9 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options,
   if (key == "rotation") return parse_rotation(value, options);
   if (key == "block_align") return parse_block_align(value, options);
   if (key == "segmentation") return parse_segmentation(value, options);
+  if (key == "texels_per_unit") return parse_texels_per_unit(value, options);
+  if (key == "pages") return parse_pages(value, options);
+  if (key == "atlas") return parse_atlas(value, options);
   if (key == "compression") return parse_compression(value, options);
   if (int* bits = draco_bits(key, options)) {
     auto n = integer_in(value, key, 4, 24);
@@ -214,7 +250,7 @@ Status parse_key(const std::string& key, const json& value, JobOptions& options,
   return fail(Errc::invalid_argument,
               "unknown option '" + utf8_safe(key) +
                   "' (known: method, boundary, segmentation, resolution, padding, rotation, mip_levels, block_align, "
-                  "uv_set, format, compression, draco_position_bits, draco_normal_bits, draco_uv_bits)");
+                  "texels_per_unit, pages, atlas, uv_set, format, compression, draco_position_bits, draco_normal_bits, draco_uv_bits)");
 }
 
 // A query/flag string as the JSON value its key takes: integers for the numeric keys, else the string.
@@ -222,6 +258,12 @@ json typed_value(const std::string& key, const std::string& text) {
   const bool numeric =
       key == "resolution" || key == "padding" || key == "mip_levels" || key.starts_with("draco_") ||
       (key == "uv_set" && text != "auto");
+  if (key == "texels_per_unit") {
+    double x = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+    if (ec != std::errc() || end != text.data() + text.size()) return text;  // reported by the typed parser
+    return x;
+  }
   if (!numeric) return text;
   long long n = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
@@ -261,6 +303,8 @@ json to_json(const JobOptions& options) {
       {"rotation", rotation_name(options.pack.rotation)},
       {"mip_levels", options.pack.mip_levels},
       {"block_align", options.pack.block_align},
+      {"pages", options.pack.pages == PageLayout::separate ? "separate" : "udim"},
+      {"atlas", atlas_name(options.atlas)},
       {"uv_set", uv_set},
       {"format", options.output.container == OutputContainer::glb ? "glb" : "gltf"},
       {"compression", compression_name(options.output.compression)},
@@ -269,6 +313,7 @@ json to_json(const JobOptions& options) {
       {"draco_uv_bits", options.output.draco.uv_bits},
   };
   if (const auto boundary = boundary_of(options.method)) out["boundary"] = *boundary;
+  if (options.pack.texels_per_unit > 0) out["texels_per_unit"] = options.pack.texels_per_unit;
   return out;
 }
 

@@ -15,10 +15,18 @@
 
 namespace unfold {
 
+//! Which primitives share one atlas (their charts packed together, one texel density across them).
+enum class AtlasScope {
+  primitive,  //!< every primitive has its own atlas
+  mesh,       //!< the primitives of one glTF mesh share one
+  file,       //!< every primitive of the file shares one (lightmaps)
+};
+
 struct JobOptions {
   MethodOptions method = LscmOptions{};  //!< "method": how charts are flattened
   SegmentOptions segment;
-  PackOptions pack;                      //!< "resolution", "padding"
+  PackOptions pack;                      //!< "resolution", "padding", "texels_per_unit", "pages", ...
+  AtlasScope atlas = AtlasScope::primitive;  //!< "atlas"
   WriteOptions output;                   //!< "uv_set" ("auto" or an index), "format" ("glb" | "gltf")
 };
 

@@ -1,6 +1,9 @@
 #include "pipeline/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
+#include <span>
+#include <vector>
 
 #include "pipeline/atlas_builder.h"
 #include "pipeline/report.h"
@@ -27,12 +30,76 @@ Result<Scene> import_scene(const JobRequest& request, RunContext& run, StageTime
   return scene;
 }
 
-Result<AtlasMetrics> measure_primitive(const ScenePrimitive& primitive, const PrimitiveUv& uv,
-                                       const JobOptions& options, RunContext& run) {
-  UvLayout layout{primitive.mesh_data.positions, primitive.mesh_data.triangles, uv.corner_uv};
+UvLayout layout_of(const ScenePrimitive& primitive, const PrimitiveAtlas& atlas, const JobOptions& options) {
+  UvLayout layout{primitive.mesh_data.positions, primitive.mesh_data.triangles, atlas.uv.corner_uv};
+  layout.page = atlas.page;
+  layout.udim = options.pack.pages == PageLayout::udim;
+  return layout;
+}
+
+Result<AtlasMetrics> measure_layout(const UvLayout& layout, const JobOptions& options, RunContext& run) {
   MetricsOptions metrics;
   metrics.resolution = options.pack.resolution;
   return measure_atlas(layout, metrics, run);
+}
+
+//! The atlas group of each primitive (AtlasScope), numbered in order of first appearance.
+std::vector<std::size_t> atlas_groups(const Scene& scene, AtlasScope scope) {
+  std::vector<std::size_t> group(scene.primitives.size());
+  std::vector<std::uint32_t> keys;
+  for (std::size_t p = 0; p < scene.primitives.size(); ++p) {
+    const std::uint32_t key = scope == AtlasScope::primitive ? static_cast<std::uint32_t>(p)
+                              : scope == AtlasScope::mesh    ? scene.primitives[p].mesh
+                                                             : 0u;
+    const auto it = std::find(keys.begin(), keys.end(), key);
+    group[p] = static_cast<std::size_t>(it - keys.begin());
+    if (it == keys.end()) keys.push_back(key);
+  }
+  return group;
+}
+
+//! One shared atlas as a single layout, positions in world units, so that the metrics see every member's
+//! charts together (the way `uvjudge --atlas mesh|file` does, with world-space density).
+UvLayout group_layout(const Scene& scene, std::span<const PrimitiveAtlas> atlases, std::span<const std::size_t> members,
+                      const JobOptions& options) {
+  UvLayout out;
+  out.udim = options.pack.pages == PageLayout::udim;
+  for (std::size_t p : members) {
+    const ScenePrimitive& prim = scene.primitives[p];
+    const auto base = static_cast<std::uint32_t>(out.positions.size());
+    for (const auto& x : prim.mesh_data.positions) out.positions.push_back(prim.world_scale * x);
+    for (const auto& t : prim.mesh_data.triangles) out.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    out.corner_uv.insert(out.corner_uv.end(), atlases[p].uv.corner_uv.begin(), atlases[p].uv.corner_uv.end());
+    out.page.insert(out.page.end(), atlases[p].page.begin(), atlases[p].page.end());
+  }
+  return out;
+}
+
+//! Unfolds every primitive of each atlas group, then packs the group together. One atlas per primitive.
+Result<std::vector<PrimitiveAtlas>> build_atlases(const Scene& scene, std::span<const std::size_t> group,
+                                                  const JobOptions& options, RunContext& run, StageTimes& times) {
+  std::vector<PrimitiveAtlas> atlases(scene.primitives.size());
+  const std::size_t groups = group.empty() ? 0 : *std::max_element(group.begin(), group.end()) + 1;
+  for (std::size_t g = 0; g < groups; ++g) {
+    std::vector<UnfoldedPrimitive> members;
+    std::vector<std::size_t> index;
+    for (std::size_t p = 0; p < scene.primitives.size(); ++p) {
+      if (group[p] != g) continue;
+      UNFOLD_RETURN_IF_ERROR(run.check());
+      auto unfolded = unfold_primitive(scene.primitives[p].mesh_data, options, run, times);
+      if (!unfolded) return std::unexpected(unfolded.error());
+      // A primitive alone in its atlas keeps object units (its density is its own); shared atlases use world units.
+      unfolded->world_scale = options.atlas == AtlasScope::primitive && options.pack.texels_per_unit <= 0
+                                  ? 1.0
+                                  : scene.primitives[p].world_scale;
+      members.push_back(std::move(*unfolded));
+      index.push_back(p);
+    }
+    auto packed = pack_primitives(members, options, run, times);
+    if (!packed) return std::unexpected(packed.error());
+    for (std::size_t k = 0; k < index.size(); ++k) atlases[index[k]] = std::move((*packed)[k]);
+  }
+  return atlases;
 }
 
 }  // namespace
@@ -43,16 +110,17 @@ Result<JobResult> run_job(const JobRequest& request, RunContext& run) {
   auto scene = import_scene(request, run, times);
   if (!scene) return std::unexpected(scene.error());
 
+  const std::vector<std::size_t> group = atlas_groups(*scene, request.options.atlas);
+  auto built = build_atlases(*scene, group, request.options, run, times);
+  if (!built) return std::unexpected(built.error());
   std::vector<PrimitiveUv> uvs;
   std::vector<PrimitiveReport> reports(scene->primitives.size());
   for (std::size_t p = 0; p < scene->primitives.size(); ++p) {
-    UNFOLD_RETURN_IF_ERROR(run.check());
-    auto atlas = build_atlas(scene->primitives[p].mesh_data, request.options, run, times);
-    if (!atlas) return std::unexpected(atlas.error());
     reports[p].primitive = &scene->primitives[p];
-    reports[p].repairs = atlas->repairs;
-    reports[p].gate = atlas->gate;
-    uvs.push_back(std::move(atlas->uv));
+    reports[p].repairs = (*built)[p].repairs;
+    reports[p].gate = (*built)[p].gate;
+    reports[p].charts_scaled_down = (*built)[p].charts_scaled_down;
+    uvs.push_back((*built)[p].uv);
   }
 
   const auto export_start = Clock::now();
@@ -64,16 +132,29 @@ Result<JobResult> run_job(const JobRequest& request, RunContext& run) {
   const auto metrics_start = Clock::now();
   for (std::size_t p = 0; p < scene->primitives.size(); ++p) {
     run.progress("metrics", double(p) / double(scene->primitives.size()));
-    auto measured = measure_primitive(scene->primitives[p], uvs[p], request.options, run);
+    auto measured = measure_layout(layout_of(scene->primitives[p], (*built)[p], request.options), request.options, run);
     if (!measured) return std::unexpected(measured.error());
     reports[p].metrics = std::move(*measured);
     reports[p].written = written->primitives[p];
+  }
+  std::vector<AtlasReport> shared;
+  if (request.options.atlas != AtlasScope::primitive) {
+    const std::size_t groups = *std::max_element(group.begin(), group.end()) + 1;
+    for (std::size_t g = 0; g < groups; ++g) {
+      AtlasReport entry;
+      for (std::size_t p = 0; p < group.size(); ++p)
+        if (group[p] == g) entry.primitives.push_back(p);
+      auto measured = measure_layout(group_layout(*scene, *built, entry.primitives, request.options), request.options, run);
+      if (!measured) return std::unexpected(measured.error());
+      entry.metrics = std::move(*measured);
+      shared.push_back(std::move(entry));
+    }
   }
   times.metrics += seconds_since(metrics_start);
 
   JobResult result;
   result.output = std::move(written->bytes);
-  result.metrics = make_report(reports, request.options, times, seconds_since(start));
+  result.metrics = make_report(reports, shared, request.options, times, seconds_since(start));
   run.progress("metrics", 1.0);
   return result;
 }

@@ -47,12 +47,14 @@ json timings_json(const StageTimes& times, double total_seconds) {
 
 }  // namespace
 
-json make_report(std::span<const PrimitiveReport> primitives, const JobOptions& options, const StageTimes& times,
-                 double total_seconds) {
+json make_report(std::span<const PrimitiveReport> primitives, std::span<const AtlasReport> shared,
+                 const JobOptions& options, const StageTimes& times, double total_seconds) {
   std::vector<AtlasMetrics> atlases;
   json per_primitive = json::array();
+  std::uint64_t scaled_down = 0;
   for (const auto& p : primitives) {
     atlases.push_back(p.metrics);
+    scaled_down += p.charts_scaled_down;
     json entry = to_json(p.metrics);
     entry["mesh"] = p.primitive->mesh;
     entry["primitive"] = p.primitive->primitive;
@@ -62,16 +64,29 @@ json make_report(std::span<const PrimitiveReport> primitives, const JobOptions& 
     entry["compression"] = p.written.draco ? "draco" : "none";
     per_primitive.push_back(std::move(entry));
   }
+  json shared_json = json::array();
+  if (!shared.empty()) {
+    atlases.clear();
+    for (const auto& a : shared) {
+      atlases.push_back(a.metrics);
+      json entry = to_json(a.metrics);
+      entry["primitives"] = a.primitives;
+      shared_json.push_back(std::move(entry));
+    }
+  }
   AtlasMetrics total = combine_atlases(atlases);
   total.chart_metrics.clear();
   json summary = to_json(total);
+  summary["charts_scaled_down"] = scaled_down;
   summary["timings"] = timings_json(times, total_seconds);
-  return {{"version", 1},
-          {"summary", std::move(summary)},
-          {"primitives", std::move(per_primitive)},
-          {"repairs", repairs_json(primitives)},
-          {"quality_gate", gate_json(primitives)},
-          {"options", to_json(options)}};
+  json out = {{"version", 1},
+              {"summary", std::move(summary)},
+              {"primitives", std::move(per_primitive)},
+              {"repairs", repairs_json(primitives)},
+              {"quality_gate", gate_json(primitives)},
+              {"options", to_json(options)}};
+  if (!shared.empty()) out["atlases"] = std::move(shared_json);
+  return out;
 }
 
 }  // namespace unfold

@@ -1,1 +1,1 @@
-unfold_add_test(unfold_pipeline_test job_options_test.cpp pipeline_test.cpp job_options_fuzz_regression_test.cpp fallback_test.cpp whole_components_test.cpp)
+unfold_add_test(unfold_pipeline_test job_options_test.cpp pipeline_test.cpp job_options_fuzz_regression_test.cpp fallback_test.cpp whole_components_test.cpp shared_atlas_test.cpp)

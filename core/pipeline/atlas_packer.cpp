@@ -1,0 +1,117 @@
+//! pack_primitives: the packing half of an atlas (atlas_builder.h), shared by one or many primitives.
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "pack/pack.h"
+#include "pipeline/atlas_builder.h"
+
+namespace unfold {
+namespace {
+
+//! Where one member's charts start in the packed list.
+struct MemberRange {
+  std::size_t first = 0, count = 0;
+};
+
+// Writes the packed chart UVs to the corners of their faces (glTF v axis pointing down), each page shifted by
+// its index in u with pages "udim".
+void assign_corner_uvs(const UnfoldedPrimitive& member, const PackResult& packed, MemberRange range,
+                       const PackOptions& options, PrimitiveAtlas& out, std::vector<Eigen::Vector2d>& vertex_uv,
+                       std::vector<std::uint32_t>& vertex_page) {
+  const Topology& topology = member.topology;
+  for (std::size_t c = 0; c < range.count; ++c) {
+    const std::size_t k = range.first + c;
+    const Chart& chart = member.charts[c].chart;
+    const std::uint32_t page = packed.page.empty() ? 0 : packed.page[k];
+    const double offset = options.pages == PageLayout::udim ? static_cast<double>(page) : 0.0;
+    for (std::size_t t = 0; t < chart.triangles.size(); ++t) {
+      const FaceIndex face = chart.to_mesh_face[t];
+      out.page[face] = page;
+      for (int j = 0; j < 3; ++j) {
+        const VertexIndex local = chart.triangles[t][j];
+        Eigen::Vector2d uv = packed.placements[k].apply(member.world_scale * member.charts[c].uv.uv[local], packed.scale);
+        uv.y() = 1.0 - uv.y();
+        uv.x() += offset;
+        // Chart corners follow the face's corner order; match by welded vertex to be independent of it.
+        for (int i = 0; i < 3; ++i)
+          if (topology.faces[face][i] == chart.to_mesh_vertex[local]) out.uv.corner_uv[3 * face + i] = uv;
+        Eigen::Vector2d& first = vertex_uv[chart.to_mesh_vertex[local]];
+        if (std::isnan(first.x())) first = uv, vertex_page[chart.to_mesh_vertex[local]] = page;
+      }
+    }
+  }
+}
+
+// Degenerate faces get all three corners at one UV point of a neighbouring chart: zero UV area, so they
+// cannot flip, overlap or widen the gutter, and the file still has a UV on every corner.
+void collapse_degenerate_faces(const Topology& topology, const PackOptions& pack, PrimitiveAtlas& out,
+                               const std::vector<Eigen::Vector2d>& vertex_uv,
+                               const std::vector<std::uint32_t>& vertex_page) {
+  const double border = (pack.padding + 0.5) / pack.resolution;
+  for (FaceIndex f = 0; f < topology.faces.size(); ++f) {
+    if (!topology.degenerate[f]) continue;
+    Eigen::Vector2d point(border, border);
+    std::uint32_t page = 0;
+    for (int k = 0; k < 3; ++k)
+      if (!std::isnan(vertex_uv[topology.faces[f][k]].x())) {
+        point = vertex_uv[topology.faces[f][k]];
+        page = vertex_page[topology.faces[f][k]];
+        break;
+      }
+    for (int k = 0; k < 3; ++k) out.uv.corner_uv[3 * f + k] = point;
+    out.page[f] = page;
+  }
+}
+
+}  // namespace
+
+Result<std::vector<PrimitiveAtlas>> pack_primitives(std::span<const UnfoldedPrimitive> members,
+                                                    const JobOptions& options, RunContext& run,
+                                                    StageTimes& times) {
+  const auto start = std::chrono::steady_clock::now();
+  run.progress("pack", 0.0);
+  std::vector<PackChart> charts;
+  std::vector<MemberRange> ranges;
+  for (const UnfoldedPrimitive& member : members) {
+    ranges.push_back({charts.size(), member.charts.size()});
+    for (const FlatChart& flat : member.charts) {
+      PackChart c;
+      c.points.reserve(flat.uv.uv.size());
+      for (const Eigen::Vector2d& p : flat.uv.uv) c.points.push_back(member.world_scale * p);
+      c.triangles = flat.chart.triangles;
+      charts.push_back(std::move(c));
+    }
+  }
+  PackResult packed;
+  if (!charts.empty()) {
+    auto placed = pack(charts, options.pack, run);
+    if (!placed) return std::unexpected(placed.error());
+    packed = std::move(*placed);
+  }
+  std::vector<PrimitiveAtlas> out(members.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const UnfoldedPrimitive& member = members[m];
+    PrimitiveAtlas& atlas = out[m];
+    atlas.repairs = member.repairs;
+    atlas.gate = member.gate;
+    atlas.pages = packed.pages;
+    atlas.uv.corner_uv.assign(3 * member.mesh->triangles.size(), Eigen::Vector2d(nan, nan));
+    atlas.page.assign(member.mesh->triangles.size(), 0);
+    std::vector<Eigen::Vector2d> vertex_uv(member.topology.positions.size(), Eigen::Vector2d(nan, nan));
+    std::vector<std::uint32_t> vertex_page(member.topology.positions.size(), 0);
+    assign_corner_uvs(member, packed, ranges[m], options.pack, atlas, vertex_uv, vertex_page);
+    collapse_degenerate_faces(member.topology, options.pack, atlas, vertex_uv, vertex_page);
+    // The file stores float32: round here so that the metrics measure exactly the UVs that are written.
+    for (Eigen::Vector2d& uv : atlas.uv.corner_uv) uv = uv.cast<float>().cast<double>();
+    for (std::size_t c = 0; c < ranges[m].count; ++c)
+      atlas.charts_scaled_down += packed.placements[ranges[m].first + c].shrink < 1.0;
+  }
+  times.pack += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace unfold
