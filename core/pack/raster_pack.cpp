@@ -265,37 +265,56 @@ struct Page {
   std::int64_t used = 0;
 };
 
-//! The best spot of chart `c` on `page` over its rotations at `scale` (as try_scale), with its mask.
-std::optional<std::pair<Spot, RotatedMask>> find_on_page(const Problem& p, std::size_t c, double scale,
-                                                         const Page& page) {
-  const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
-  std::optional<Spot> best;
-  RotatedMask best_mask;
-  for (std::size_t r = 0; r < p.rotations[c].size(); ++r) {
+std::int64_t set_texels(const Bitmap& bits) {
+  std::int64_t n = 0;
+  for (int y = 0; y < bits.height(); ++y) n += bits.count_row(y);
+  return n;
+}
+
+//! A chart's rotated masks at one scale, with the texels each holds.
+struct ChartMasks {
+  std::vector<RotatedMask> masks;
+  std::vector<std::int64_t> texels;
+};
+
+//! Chart `c` rasterized at `scale` for each of its rotations (empty masks, too large for a page, dropped).
+ChartMasks masks_of(const Problem& p, std::size_t c, double scale) {
+  const int side = p.resolution - 2 * p.border;
+  ChartMasks out;
+  for (double rotation : p.rotations[c]) {
     RotatedMask m;
-    m.rotation = p.rotations[c][r];
-    m.mask = rasterize_chart((*p.charts)[c].points, (*p.charts)[c].triangles, m.rotation, scale, side + 1);
+    m.rotation = rotation;
+    m.mask = rasterize_chart((*p.charts)[c].points, (*p.charts)[c].triangles, rotation, scale, side + 1);
     if (m.mask.bits.width() == 0) continue;
-    std::int64_t texels = 0;
-    for (int y = 0; y < m.mask.bits.height(); ++y) texels += m.mask.bits.count_row(y);
-    if (texels > std::int64_t{side} * side - page.used) continue;  // not enough free texels left
     m.runs = row_runs(m.mask.bits, m.key_row);
-    const int max_top = best ? best->y + best_mask.mask.bits.height() : 1 << 30;
+    out.texels.push_back(set_texels(m.mask.bits));
+    out.masks.push_back(std::move(m));
+  }
+  return out;
+}
+
+//! The best spot on `page` over the masks (as try_scale: lowest top, then leftmost), and which mask.
+std::optional<std::pair<Spot, std::size_t>> find_on_page(const Problem& p, const ChartMasks& chart,
+                                                         const Page& page) {
+  const std::vector<RotatedMask>& masks = chart.masks;
+  const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
+  std::optional<std::pair<Spot, std::size_t>> best;
+  for (std::size_t r = 0; r < masks.size(); ++r) {
+    const RotatedMask& m = masks[r];
+    if (chart.texels[r] > std::int64_t{side} * side - page.used) continue;  // too few free texels
+    const int max_top = best ? best->first.y + masks[best->second].mask.bits.height() : 1 << 30;
     auto spot = page.coverage.find(m, lo, hi, p.step, max_top);
     if (!spot) continue;
     const int top = spot->y + m.mask.bits.height();
-    if (best && (top > max_top || (top == max_top && spot->x >= best->x))) continue;
-    best = Spot{static_cast<int>(r), spot->x, spot->y};
-    best_mask = std::move(m);
+    if (best && (top > max_top || (top == max_top && spot->x >= best->first.x))) continue;
+    best = std::pair<Spot, std::size_t>{Spot{static_cast<int>(r), spot->x, spot->y}, r};
   }
-  if (!best) return std::nullopt;
-  return std::pair<Spot, RotatedMask>{*best, std::move(best_mask)};
+  return best;
 }
 
-void place_on_page(const Problem& p, const std::pair<Spot, RotatedMask>& found, Page& page) {
-  const Bitmap& bits = found.second.mask.bits;
-  page.coverage.place(bits.dilated(p.gap), found.first.x, found.first.y);
-  for (int y = 0; y < bits.height(); ++y) page.used += bits.count_row(y);
+void place_on_page(const Problem& p, const ChartMasks& chart, std::size_t r, const Spot& spot, Page& page) {
+  page.coverage.place(chart.masks[r].mask.bits.dilated(p.gap), spot.x, spot.y);
+  page.used += chart.texels[r];
 }
 
 //! Scale factors tried for a chart that does not fit an empty page, each kShrink of the previous.
@@ -357,25 +376,28 @@ Result<PackResult> raster_pack_pages(const std::vector<PackChart>& charts, const
     UNFOLD_RETURN_IF_ERROR(run.check());
     run.progress("pack", static_cast<double>(k) / p.order.size());
     const std::size_t c = p.order[k];
-    std::optional<std::pair<Spot, RotatedMask>> found;
+    ChartMasks masks = masks_of(p, c, scale);
+    std::optional<std::pair<Spot, std::size_t>> found;
     std::size_t target = 0;
-    for (; target < pages.size() && !found; ++target) found = find_on_page(p, c, scale, pages[target]);
+    for (; target < pages.size() && !found; ++target) found = find_on_page(p, masks, pages[target]);
     if (found) --target;
     double shrink = 1.0;
     if (!found) {  // a new page; a chart too large even for an empty page is scaled down until it fits
       pages.push_back(Page{Coverage(p.resolution, p.gap), 0});
       target = pages.size() - 1;
       for (int step = 0;; ++step) {
-        found = find_on_page(p, c, scale * shrink, pages[target]);
+        if (step > 0) masks = masks_of(p, c, scale * shrink);
+        found = find_on_page(p, masks, pages[target]);
         if (found || step + 1 >= kMaxPageShrinkSteps) break;
         shrink *= kShrink;
       }
       if (!found) return fail(Errc::unprocessable, "pack: a chart does not fit an empty page even scaled down");
       if (shrink < 1.0) ++out.scaled_down;
     }
-    place_on_page(p, *found, pages[target]);
+    const RotatedMask& mask = masks.masks[found->second];
+    place_on_page(p, masks, found->second, found->first, pages[target]);
     const Eigen::Vector2d origin(found->first.x, found->first.y);
-    out.placements[c] = Placement{found->second.rotation, (found->second.mask.shift + origin) / p.resolution, shrink};
+    out.placements[c] = Placement{mask.rotation, (mask.mask.shift + origin) / p.resolution, shrink};
     out.page[c] = static_cast<std::uint32_t>(target);
     out.efficiency += out.scale * out.scale * shrink * shrink * triangle_area(charts[c]);
   }

@@ -219,3 +219,24 @@ TEST(ReadScene, DracoPointCloudIsUnprocessable) {
 
 }  // namespace
 }  // namespace unfold
+
+namespace unfold {
+namespace {
+
+TEST(ReadScene, WorldScaleFollowsTheNodeGraph) {
+  // Duck: the mesh node is a child of a node whose matrix scales by 0.01; KenneyAlien: TRS scales 0.8584
+  // (arms and a leg) and 0.26 (head) under unscaled parents, the other meshes unscaled.
+  UNFOLD_REQUIRE_CORPUS_FILE("assets/Duck.glb");
+  UNFOLD_REQUIRE_CORPUS_FILE("assets/KenneyAlien.glb");
+  auto duck = read_scene(corpus::read("assets/Duck.glb"), {});
+  ASSERT_TRUE(duck.has_value());
+  ASSERT_EQ(duck->primitives.size(), 1u);
+  EXPECT_NEAR(duck->primitives[0].world_scale, 0.01, 1e-8);
+  auto alien = read_scene(corpus::read("assets/KenneyAlien.glb"), {});
+  ASSERT_TRUE(alien.has_value());
+  const double expected[6] = {0.8584, 1.0, 1.0, 0.26, 1.0, 0.8584};
+  for (const auto& p : alien->primitives) EXPECT_NEAR(p.world_scale, expected[p.mesh], 1e-6) << "mesh " << p.mesh;
+}
+
+}  // namespace
+}  // namespace unfold
