@@ -243,5 +243,35 @@ TEST(UvjudgeGlbAgreement, SharedAtlasRasterFigures) {
   expect_pipeline_raster("assets/KenneyAlien.glb", json{{"atlas", "mesh"}}, "mesh");
 }
 
+TEST(UvjudgeGlbAgreement, SharedAtlasWorldDensityAtFixedTexelsPerUnit) {
+  // atlas "file" at a fixed density over several pages: our shared atlas's world-space density and its
+  // per-chart spread against uvjudge's texelDensity.world (node transforms applied, KenneyAlien scales 0.26..1).
+  UNFOLD_REQUIRE_CORPUS_FILE("assets/KenneyAlien.glb");
+  const auto bytes = corpus::read("assets/KenneyAlien.glb");
+  JobRequest request;
+  request.input = bytes;
+  auto parsed = parse_job_options(json{{"atlas", "file"}, {"resolution", 512}, {"texels_per_unit", 600.0}});
+  ASSERT_TRUE(parsed.has_value());
+  request.options = *parsed;
+  RunContext run;
+  const auto result = run_job(request, run);
+  ASSERT_TRUE(result.has_value()) << result.error().message;
+  const int uv_set = result->metrics["primitives"][0]["uv_set"];
+  const auto report = judge_glb(result->output, "world_density", uv_set, "--atlas file --resolution 512");
+  if (!report) GTEST_SKIP() << "uvjudge or node not available";
+  const json& world = (*report)["total"]["texelDensity"]["world"];
+  ASSERT_TRUE(world.is_object());
+  const json& ours = result->metrics["atlases"][0];
+  std::printf("  pages %d; texels/unit ours %.6f uvjudge %.6f; chart CV ours %.3g uvjudge %.3g\n",
+              ours["pages"].get<int>(), num(ours["texels_per_unit"]), num(world["texelsPerUnit"]),
+              num(ours["texel_density_cv"]), num(world["chartCV"]));
+  EXPECT_GE(ours["pages"].get<int>(), 2);
+  EXPECT_NEAR(num(ours["texels_per_unit"]), num(world["texelsPerUnit"]), 1e-6 * num(world["texelsPerUnit"]));
+  EXPECT_NEAR(num(ours["texels_per_unit"]), 600.0, 1e-3 * 600.0);
+  EXPECT_NEAR(num(ours["texel_density_cv"]), num(world["chartCV"]), 1e-6);
+  EXPECT_LE(num(world["chartCV"]), 0.02);
+  EXPECT_EQ(ours["overlapping_pairs"], (*report)["total"]["overlaps"]["pairs"]);
+}
+
 }  // namespace
 }  // namespace unfold
