@@ -1,6 +1,7 @@
 #include "pack/raster_pack.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -237,16 +238,8 @@ PackResult finish(const Problem& p, double scale, const Layout& layout) {
   return out;
 }
 
-}  // namespace
-
-int raster_gap(const PackOptions& options) { return (options.padding + 1) * (1 << options.mip_levels) - 1; }
-int raster_border(const PackOptions& options) { return options.padding * (1 << options.mip_levels); }
-int raster_alignment(const PackOptions& options) {
-  return std::max(options.block_align ? 4 : 1, 1 << options.mip_levels);
-}
-
-Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackOptions& options, double start,
-                               RunContext& run) {
+//! The charts' rotations and order (largest area first, ties by index) and the gaps of `options`.
+Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOptions& options) {
   Problem p;
   p.charts = &charts;
   p.resolution = options.resolution;
@@ -263,6 +256,83 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
   std::iota(p.order.begin(), p.order.end(), std::size_t{0});
   std::stable_sort(p.order.begin(), p.order.end(), [&](std::size_t a, std::size_t b) { return areas[a] > areas[b]; });
   if (!(p.area > 0.0)) return fail(Errc::unprocessable, "pack: the charts have no area to rasterize");
+  return p;
+}
+
+//! One page of a fixed-density atlas: its coverage and the texels its charts' masks hold.
+struct Page {
+  Coverage coverage;
+  std::int64_t used = 0;
+};
+
+std::int64_t set_texels(const Bitmap& bits) {
+  std::int64_t n = 0;
+  for (int y = 0; y < bits.height(); ++y) n += bits.count_row(y);
+  return n;
+}
+
+//! A chart's rotated masks at one scale, with the texels each holds.
+struct ChartMasks {
+  std::vector<RotatedMask> masks;
+  std::vector<std::int64_t> texels;
+};
+
+//! Chart `c` rasterized at `scale` for each of its rotations (empty masks, too large for a page, dropped).
+ChartMasks masks_of(const Problem& p, std::size_t c, double scale) {
+  const int side = p.resolution - 2 * p.border;
+  ChartMasks out;
+  for (double rotation : p.rotations[c]) {
+    RotatedMask m;
+    m.rotation = rotation;
+    m.mask = rasterize_chart((*p.charts)[c].points, (*p.charts)[c].triangles, rotation, scale, side + 1);
+    if (m.mask.bits.width() == 0) continue;
+    m.runs = row_runs(m.mask.bits, m.key_row);
+    out.texels.push_back(set_texels(m.mask.bits));
+    out.masks.push_back(std::move(m));
+  }
+  return out;
+}
+
+//! The best spot on `page` over the masks (as try_scale: lowest top, then leftmost), and which mask.
+std::optional<std::pair<Spot, std::size_t>> find_on_page(const Problem& p, const ChartMasks& chart,
+                                                         const Page& page) {
+  const std::vector<RotatedMask>& masks = chart.masks;
+  const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
+  std::optional<std::pair<Spot, std::size_t>> best;
+  for (std::size_t r = 0; r < masks.size(); ++r) {
+    const RotatedMask& m = masks[r];
+    if (chart.texels[r] > std::int64_t{side} * side - page.used) continue;  // too few free texels
+    const int max_top = best ? best->first.y + masks[best->second].mask.bits.height() : 1 << 30;
+    auto spot = page.coverage.find(m, lo, hi, p.step, max_top);
+    if (!spot) continue;
+    const int top = spot->y + m.mask.bits.height();
+    if (best && (top > max_top || (top == max_top && spot->x >= best->first.x))) continue;
+    best = std::pair<Spot, std::size_t>{Spot{static_cast<int>(r), spot->x, spot->y}, r};
+  }
+  return best;
+}
+
+void place_on_page(const Problem& p, const ChartMasks& chart, std::size_t r, const Spot& spot, Page& page) {
+  page.coverage.place(chart.masks[r].mask.bits.dilated(p.gap), spot.x, spot.y);
+  page.used += chart.texels[r];
+}
+
+//! Scale factors tried for a chart that does not fit an empty page, each kShrink of the previous.
+constexpr int kMaxPageShrinkSteps = 60;
+
+}  // namespace
+
+int raster_gap(const PackOptions& options) { return (options.padding + 1) * (1 << options.mip_levels) - 1; }
+int raster_border(const PackOptions& options) { return options.padding * (1 << options.mip_levels); }
+int raster_alignment(const PackOptions& options) {
+  return std::max(options.block_align ? 4 : 1, 1 << options.mip_levels);
+}
+
+Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackOptions& options, double start,
+                               RunContext& run) {
+  auto problem = make_problem(charts, options);
+  if (!problem) return std::unexpected(problem.error());
+  const Problem& p = *problem;
 
   // The scale search runs on a half-resolution atlas (about 4x cheaper); the full-resolution layout then
   // starts at the scale found there and shrinks until it fits.
@@ -284,6 +354,56 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
     if (*attempt) return finish(p, scale, **attempt);
   }
   return fail(Errc::unprocessable, "pack: the charts do not fit in the atlas at full resolution");
+}
+
+}  // namespace unfold
+
+namespace unfold {
+
+Result<PackResult> raster_pack_pages(const std::vector<PackChart>& charts, const PackOptions& options,
+                                     RunContext& run) {
+  auto problem = make_problem(charts, options);
+  if (!problem) return std::unexpected(problem.error());
+  const Problem& p = *problem;
+  const double scale = options.texels_per_unit;
+  std::vector<Page> pages;
+  PackResult out;
+  out.raster = true;
+  out.scale = scale / p.resolution;
+  out.placements.resize(charts.size());
+  out.page.assign(charts.size(), 0);
+  for (std::size_t k = 0; k < p.order.size(); ++k) {
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    run.progress("pack", static_cast<double>(k) / p.order.size());
+    const std::size_t c = p.order[k];
+    ChartMasks masks = masks_of(p, c, scale);
+    std::optional<std::pair<Spot, std::size_t>> found;
+    std::size_t target = 0;
+    for (; target < pages.size() && !found; ++target) found = find_on_page(p, masks, pages[target]);
+    if (found) --target;
+    double shrink = 1.0;
+    if (!found) {  // a new page; a chart too large even for an empty page is scaled down until it fits
+      pages.push_back(Page{Coverage(p.resolution, p.gap), 0});
+      target = pages.size() - 1;
+      for (int step = 0;; ++step) {
+        if (step > 0) masks = masks_of(p, c, scale * shrink);
+        found = find_on_page(p, masks, pages[target]);
+        if (found || step + 1 >= kMaxPageShrinkSteps) break;
+        shrink *= kShrink;
+      }
+      if (!found) return fail(Errc::unprocessable, "pack: a chart does not fit an empty page even scaled down");
+      if (shrink < 1.0) ++out.scaled_down;
+    }
+    const RotatedMask& mask = masks.masks[found->second];
+    place_on_page(p, masks, found->second, found->first, pages[target]);
+    const Eigen::Vector2d origin(found->first.x, found->first.y);
+    out.placements[c] = Placement{mask.rotation, (mask.mask.shift + origin) / p.resolution, shrink};
+    out.page[c] = static_cast<std::uint32_t>(target);
+    out.efficiency += out.scale * out.scale * shrink * shrink * triangle_area(charts[c]);
+  }
+  out.pages = static_cast<std::uint32_t>(std::max<std::size_t>(1, pages.size()));
+  out.efficiency /= out.pages;
+  return out;
 }
 
 }  // namespace unfold
