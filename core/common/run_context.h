@@ -8,6 +8,7 @@
 #include <optional>
 #include <string_view>
 
+#include "common/executor.h"
 #include "common/result.h"
 
 namespace unfold {
@@ -40,10 +41,27 @@ class RunContext {
     if (progress_) progress_(stage, fraction);
   }
 
+  //! The executor stages may run independent tasks on (never owned: the caller keeps it alive for the run);
+  //! without one, tasks run serially on the calling thread.
+  void set_executor(Executor* executor) { executor_ = executor; }
+  Executor& executor() const {
+    static SerialExecutor serial;  // stateless: sharing it between runs shares nothing
+    return executor_ ? *executor_ : serial;
+  }
+
+  //! The same cancel flag, deadline and executor without the progress callback: for tasks that run
+  //! concurrently, whose sub-stage reports would interleave; the caller reports their progress instead.
+  RunContext without_progress() const {
+    RunContext quiet = *this;
+    quiet.progress_ = nullptr;
+    return quiet;
+  }
+
  private:
   std::shared_ptr<std::atomic<bool>> cancel_;
   ProgressFn progress_;
   std::optional<Clock::time_point> deadline_;
+  Executor* executor_ = nullptr;
 };
 
 }  // namespace unfold
