@@ -35,6 +35,7 @@ target_compile_options(unfold_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-m
 
 add_subdirectory(proto)
 add_subdirectory(core)
+add_subdirectory(pool)
 add_subdirectory(server)
 add_subdirectory(client)
 

@@ -16,7 +16,7 @@ function(unfold_add_test name)
 endfunction()
 
 foreach(dir core/common core/mesh core/io core/segment core/param core/pack core/metrics core/pipeline core/preview server
-    client)
+    client pool)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
@@ -24,4 +24,4 @@ endforeach()
 
 # Benchmarks: built with the tests, run by hand (scripts/bench.sh), never by ctest.
 add_executable(unfold-bench bench/stage_bench.cpp)
-target_link_libraries(unfold-bench PRIVATE unfold::client unfold_warnings)
+target_link_libraries(unfold-bench PRIVATE unfold::client unfold::pool unfold_warnings)

@@ -1,0 +1,71 @@
+#include "pool/thread_pool.h"
+
+#include <algorithm>
+
+namespace unfold {
+
+ThreadPool::ThreadPool(std::size_t threads) {
+  const std::size_t helpers = threads > 1 ? threads - 1 : 0;
+  helpers_.reserve(helpers);
+  for (std::size_t i = 0; i < helpers; ++i) helpers_.emplace_back([this] { helper_loop(); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  for (std::thread& helper : helpers_) helper.join();
+}
+
+void ThreadPool::run_tasks(Batch& batch) {
+  for (std::size_t i = batch.next.fetch_add(1); i < batch.n; i = batch.next.fetch_add(1)) (*batch.task)(i);
+}
+
+void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_t)>& task) {
+  std::unique_lock call(call_mutex_, std::try_to_lock);
+  if (!call.owns_lock() || helpers_.empty() || n < 2) {
+    for (std::size_t i = 0; i < n; ++i) task(i);
+    return;
+  }
+  Batch batch;
+  batch.task = &task;
+  batch.n = n;
+  {
+    std::lock_guard lock(mutex_);
+    batch_ = &batch;
+    ++generation_;
+  }
+  wake_.notify_all();
+  run_tasks(batch);
+  // Every index is handed out; wait for the helpers still running one, and let no late helper join.
+  std::unique_lock lock(mutex_);
+  batch_ = nullptr;
+  finished_.wait(lock, [this] { return users_ == 0; });
+}
+
+void ThreadPool::helper_loop() {
+  std::uint64_t seen = 0;
+  for (;;) {
+    Batch* batch = nullptr;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stopping_ || (batch_ && generation_ != seen); });
+      if (stopping_) return;
+      seen = generation_;
+      batch = batch_;
+      ++users_;
+    }
+    run_tasks(*batch);
+    {
+      std::lock_guard lock(mutex_);
+      --users_;
+    }
+    finished_.notify_all();
+  }
+}
+
+std::size_t default_thread_count() { return std::max<std::size_t>(1, std::thread::hardware_concurrency()); }
+
+}  // namespace unfold
