@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <variant>
 #include <vector>
@@ -84,66 +85,168 @@ std::optional<ChartUv> slim_fallback(const Chart& chart, const MethodOptions& me
   return std::move(*uv);
 }
 
-// Flattens every chart; a chart that fails the gate is split and its parts retried. Work is a stack so the
-// output order is a deterministic depth-first order of the segmentation's charts.
 // A chart waiting to be flattened; `cut` is set for the whole components of segmentation `none`.
 struct PendingChart {
   std::vector<FaceIndex> faces;
   std::optional<std::vector<std::uint32_t>> cut;
 };
 
-std::vector<PendingChart> pending_charts(Atlas atlas) {
-  std::vector<PendingChart> work;
-  for (std::size_t c = atlas.charts.size(); c-- > 0;) {
-    work.push_back({std::move(atlas.charts[c]), std::nullopt});
-    if (!atlas.cuts.empty()) work.back().cut = std::move(atlas.cuts[c]);
-  }
-  return work;
+// One chart's turn in a wave: the unfolded chart when it passed the gate, else the parts to retry, and the
+// gate's counts for this chart alone (summed after the wave, so that no task writes shared state).
+struct ChartOutcome {
+  std::optional<FlatChart> flat;
+  std::vector<PendingChart> parts;
+  GateReport counts;
+  std::optional<Error> error;
+};
+
+void add_counts(GateReport& to, const GateReport& from) {
+  to.split_flipped += from.split_flipped;
+  to.split_overlap += from.split_overlap;
+  to.split_stretch += from.split_stretch;
+  to.split_failed += from.split_failed;
+  to.presplit_ragged += from.presplit_ragged;
+  to.fallback_slim += from.fallback_slim;
 }
 
-Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas atlas, const MethodOptions& method,
-                                              RunContext& run, GateReport& report) {
-  std::vector<PendingChart> work = pending_charts(std::move(atlas));
-  const double total = static_cast<double>(topology.faces.size());
-  double done = 0;
+// Splits `faces` into the outcome's parts, in the order split_chart returns them.
+void split_into(const Topology& topology, const std::vector<FaceIndex>& faces, RunContext& run,
+                ChartOutcome& outcome) {
+  auto parts = split_chart(topology, faces, run);
+  if (!parts) {
+    outcome.error = parts.error();
+    return;
+  }
+  for (auto& part : *parts) outcome.parts.push_back({std::move(part), std::nullopt});
+}
+
+// Presplits, unfolds and gates one chart; reads only its inputs, so charts can be flattened concurrently.
+ChartOutcome flatten_one(const Topology& topology, PendingChart pending, const MethodOptions& method,
+                         RunContext& run) {
+  ChartOutcome outcome;
+  if (Status ok = run.check(); !ok) {
+    outcome.error = ok.error();
+    return outcome;
+  }
+  const std::vector<FaceIndex>& faces = pending.faces;
+  const std::optional<std::vector<std::uint32_t>>& cut = pending.cut;
+  if (!cut && std::is_sorted(faces.begin(), faces.end()) && presplit(topology, faces, method)) {
+    ++outcome.counts.presplit_ragged;
+    split_into(topology, faces, run, outcome);
+    return outcome;
+  }
+  Chart chart = cut ? make_chart(topology, faces, *cut) : make_chart(topology, faces);
+  Result<ChartUv> uv = parameterize(chart, method, run);
+  if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout)) {
+    outcome.error = uv.error();
+    return outcome;
+  }
+  std::uint64_t* failure = gate_failure(chart, uv, method, !cut, outcome.counts);
+  if (failure == &outcome.counts.split_flipped) {
+    if (Status ok = run.check(); !ok) {
+    outcome.error = ok.error();
+    return outcome;
+  }
+    if (auto rescued = slim_fallback(chart, method, run, outcome.counts)) {
+      uv = std::move(*rescued);
+      failure = nullptr;
+    }
+  }
+  if (failure && faces.size() > 1) {
+    ++*failure;
+    split_into(topology, faces, run, outcome);
+    return outcome;
+  }
+  if (!uv) {
+    outcome.error = Error{Errc::internal, "could not flatten a single triangle: " + uv.error().message};
+    return outcome;
+  }
+  outcome.flat = FlatChart{std::move(chart), std::move(*uv)};
+  return outcome;
+}
+
+// Reports the unfold stage's progress from concurrent tasks, never going backwards.
+class UnfoldProgress {
+ public:
+  UnfoldProgress(const RunContext& run, double total) : run_(run), total_(total) {}
+  void add(std::size_t faces) {
+    std::lock_guard lock(mutex_);
+    done_ += static_cast<double>(faces);
+    run_.progress("unfold", done_ / total_);
+  }
+
+ private:
+  const RunContext& run_;
+  double total_;
+  double done_ = 0;
+  std::mutex mutex_;
+};
+
+// The charts of a split tree: a leaf holds its unfolding, an inner node the indices of its parts.
+struct ChartNode {
+  std::optional<FlatChart> flat;
+  std::vector<std::size_t> parts;
+};
+
+// The leaves in depth-first order of the segmentation's charts and their parts: the order of the output.
+std::vector<FlatChart> leaves_in_order(std::vector<ChartNode>& nodes, std::size_t roots) {
   std::vector<FlatChart> flat;
-  while (!work.empty()) {
-    UNFOLD_RETURN_IF_ERROR(run.check());
-    std::vector<FaceIndex> faces = std::move(work.back().faces);
-    const std::optional<std::vector<std::uint32_t>> cut = std::move(work.back().cut);
-    work.pop_back();
-    if (!cut && std::is_sorted(faces.begin(), faces.end()) && presplit(topology, faces, method)) {
-      ++report.presplit_ragged;
-      auto parts = split_chart(topology, faces, run);
-      if (!parts) return std::unexpected(parts.error());
-      for (auto it = parts->rbegin(); it != parts->rend(); ++it) work.push_back({std::move(*it), std::nullopt});
-      continue;
-    }
-    Chart chart = cut ? make_chart(topology, faces, *cut) : make_chart(topology, faces);
-    Result<ChartUv> uv = parameterize(chart, method, run);
-    if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout))
-      return std::unexpected(uv.error());
-    std::uint64_t* failure = gate_failure(chart, uv, method, !cut, report);
-    if (failure == &report.split_flipped) {
-      UNFOLD_RETURN_IF_ERROR(run.check());
-      if (auto rescued = slim_fallback(chart, method, run, report)) {
-        uv = std::move(*rescued);
-        failure = nullptr;
-      }
-    }
-    if (failure && faces.size() > 1) {
-      ++*failure;
-      auto parts = split_chart(topology, faces, run);
-      if (!parts) return std::unexpected(parts.error());
-      for (auto it = parts->rbegin(); it != parts->rend(); ++it) work.push_back({std::move(*it), std::nullopt});
-      continue;
-    }
-    if (!uv) return fail(Errc::internal, "could not flatten a single triangle: " + uv.error().message);
-    done += static_cast<double>(faces.size());
-    run.progress("unfold", done / total);
-    flat.push_back({std::move(chart), std::move(*uv)});
+  std::vector<std::size_t> stack;
+  for (std::size_t r = roots; r-- > 0;) stack.push_back(r);
+  while (!stack.empty()) {
+    ChartNode& node = nodes[stack.back()];
+    stack.pop_back();
+    if (node.flat) flat.push_back(std::move(*node.flat));
+    for (auto it = node.parts.rbegin(); it != node.parts.rend(); ++it) stack.push_back(*it);
   }
   return flat;
+}
+
+// Flattens every chart; a chart that fails the gate is split and its parts retried. The charts are flattened
+// in waves on the run's executor: every chart of a wave at once, each outcome kept at its chart's index, and
+// the parts of the wave's splits, in chart order, form the next wave. Nothing depends on which thread ran
+// what, so the output (the leaves in depth-first order) is the same for any number of threads.
+Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas atlas, const MethodOptions& method,
+                                              RunContext& run, GateReport& report) {
+  std::vector<ChartNode> nodes(atlas.charts.size());
+  std::vector<std::pair<std::size_t, PendingChart>> wave;  // node index, chart to flatten
+  for (std::size_t c = 0; c < atlas.charts.size(); ++c) {
+    wave.push_back({c, {std::move(atlas.charts[c]), std::nullopt}});
+    if (!atlas.cuts.empty()) wave.back().second.cut = std::move(atlas.cuts[c]);
+  }
+  UnfoldProgress progress(run, static_cast<double>(topology.faces.size()));
+  RunContext quiet = run.without_progress();  // concurrent methods' sub-stage reports would interleave
+  while (!wave.empty()) {
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    // Biggest charts first, so that one long solve does not start last; the order only balances the load.
+    std::vector<std::size_t> schedule(wave.size());
+    for (std::size_t i = 0; i < wave.size(); ++i) schedule[i] = i;
+    std::stable_sort(schedule.begin(), schedule.end(), [&](std::size_t a, std::size_t b) {
+      return wave[a].second.faces.size() > wave[b].second.faces.size();
+    });
+    std::vector<ChartOutcome> outcomes(wave.size());
+    run.executor().parallel_for(wave.size(), [&](std::size_t k) {
+      const std::size_t i = schedule[k];
+      outcomes[i] = flatten_one(topology, std::move(wave[i].second), method, quiet);
+      if (outcomes[i].flat) progress.add(outcomes[i].flat->chart.triangles.size());
+    });
+    std::vector<std::pair<std::size_t, PendingChart>> next;
+    for (std::size_t i = 0; i < wave.size(); ++i) {
+      ChartOutcome& outcome = outcomes[i];
+      if (outcome.error) return std::unexpected(*outcome.error);
+      add_counts(report, outcome.counts);
+      const std::size_t n = wave[i].first;
+      nodes[n].flat = std::move(outcome.flat);
+      for (PendingChart& part : outcome.parts) {
+        const std::size_t child = nodes.size();
+        nodes.emplace_back();
+        nodes[n].parts.push_back(child);
+        next.push_back({child, std::move(part)});
+      }
+    }
+    wave = std::move(next);
+  }
+  return leaves_in_order(nodes, atlas.charts.size());
 }
 
 // Writes the packed chart UVs to the corners of their faces (glTF v axis pointing down).
