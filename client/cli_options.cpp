@@ -47,6 +47,10 @@ Status apply_flag(Command& command, std::string_view flag, const std::string& va
     auto n = parse_int(flag, value, 1, 64);
     if (!n) return std::unexpected(n.error());
     command.jobs = *n;
+  } else if (flag == "--threads") {
+    auto n = parse_int(flag, value, 0, 256);
+    if (!n) return std::unexpected(n.error());
+    command.threads = *n;
   } else if (auto it = kOptionFlags.find(flag); it != kOptionFlags.end())
     command.options[it->second] = value;
   else
@@ -81,6 +85,8 @@ Options:
   --retries N          retry each request up to N times, 0..100 (default 5), on 502/503/504 and on connection
                        failures, waiting Retry-After when the server sends it, else 0.1 s doubling up to 5 s
   -j, --jobs N         process N files at once, 1..64 (default 1)
+  --threads N          local mode: unfold one file's charts on N threads, 0..256 (default 0 = the hardware
+                       concurrency); the result is byte-identical for any N. With -j, the files share them.
   --json               print one JSON object per input on stdout (a line each, in completion order):
                        {"input","output","metrics"?,"job"? (submit),"state","error"? {"code","message"},
                         "summary"? (the metrics document's summary)}

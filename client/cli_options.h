@@ -22,6 +22,9 @@ struct Command {
   std::map<std::string, std::string> options;  //!< job options by their request names (method, padding, ...)
   int retries = 5;                             //!< retries per request on 503/502/504 and connection failures
   int jobs = 1;                                //!< files processed at once (threads), 1..64
+  //! local mode: threads that unfold one file's charts at once, 1..256; 0 = the hardware concurrency. The
+  //! output does not depend on it.
+  int threads = 0;
   bool json = false;                           //!< one JSON object per input file on stdout
   bool quiet = false;                          //!< no progress line even on a terminal
 };

@@ -5,6 +5,7 @@
 #include "client/commands.h"
 #include "client/files.h"
 #include "pipeline/pipeline.h"
+#include "pool/thread_pool.h"
 
 namespace unfold::cli {
 namespace {
@@ -19,11 +20,13 @@ FileOutcome failed(const Error& e) {
 }
 
 // Runs one file through the pipeline; each call owns its RunContext, so files may run on separate threads.
+// `pool` may be shared by files running at once: a parallel_for that finds it busy runs serially.
 FileOutcome local_file(const FileJob& file, const JobOptions& options, bool want_summary,
-                       const RunContext::ProgressFn& progress) {
+                       const RunContext::ProgressFn& progress, Executor& pool) {
   auto input = read_file(file.input);
   if (!input) return failed(input.error());
   RunContext run(nullptr, progress);
+  run.set_executor(&pool);
   JobRequest request{*input, options, resolver_next_to(file.input)};
   auto result = run_job(request, run);
   if (!result) return failed(result.error());
@@ -49,8 +52,9 @@ int run_local(const Command& command) {
     std::fprintf(stderr, "unfold: %s\n", options.error().message.c_str());
     return 2;
   }
+  ThreadPool pool(command.threads > 0 ? static_cast<std::size_t>(command.threads) : default_thread_count());
   return run_files(command, [&](const FileJob& file, const RunContext::ProgressFn& progress) {
-    return local_file(file, *options, command.json, progress);
+    return local_file(file, *options, command.json, progress, pool);
   });
 }
 
