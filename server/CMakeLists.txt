@@ -8,7 +8,7 @@ add_library(unfold_server_lib STATIC config.cpp content_hash.cpp error_mapping.c
 add_library(unfold::server ALIAS unfold_server_lib)
 target_include_directories(unfold_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(unfold_server_lib
-  PUBLIC unfold::core unfold::proto nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC unfold::core unfold::pool unfold::proto nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::HTTPLIB PkgConfig::HIREDIS OpenSSL::Crypto unfold_warnings)
 
 add_executable(unfold-server main.cpp)

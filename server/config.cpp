@@ -1,5 +1,6 @@
 #include "config.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
@@ -17,7 +18,7 @@ constexpr std::string_view kValueFlags[] = {
     "--max-body-mb", "--queue-size",   "--max-triangles",    "--job-timeout-s",
     "--max-uploads", "--result-ttl-s", "--shutdown-grace-s", "--api-keys-file",
     "--tls-cert",    "--tls-key",      "--cors-origin",      "--redis",
-    "--callback-secret", "--sync-max-triangles", "--events-heartbeat-s"};
+    "--callback-secret", "--sync-max-triangles", "--events-heartbeat-s", "--threads-per-job"};
 
 Result<long long> parse_integer(std::string_view flag, std::string_view text, long long lo, long long hi) {
   long long value = 0;
@@ -57,6 +58,7 @@ Status apply_flag(ServerConfig& config, std::string_view flag, std::string_view 
   if (flag == "--host") return set_text(config.host, flag, value);
   if (flag == "--port") return set_integer(config.port, flag, value, 0, 65535);
   if (flag == "--workers") return set_integer(config.workers, flag, value, 0, 1024);
+  if (flag == "--threads-per-job") return set_integer(config.threads_per_job, flag, value, 0, 256);
   if (flag == "--data-dir") return set_path(config.data_dir, flag, value);
   if (flag == "--max-body-mb") {
     std::size_t mb = 0;
@@ -193,6 +195,9 @@ std::string usage() {
          "  --port P              TCP port, 0..65535; 0 picks a free port (default 8080). Once bound the\n"
          "                        server prints one line 'listening on http://HOST:PORT' to stdout.\n"
          "  --workers N           job worker threads, one job each; 0 = hardware concurrency (default 0)\n"
+         "  --threads-per-job N   threads that unfold one job's charts together, 0..256; each worker starts\n"
+         "                        N - 1 helpers once. 0 = hardware concurrency / workers, at least 1 (default\n"
+         "                        0). Results are byte-identical for any N.\n"
          "  --data-dir DIR        where each job gets a folder <id>/ with input.bin, options.json,\n"
          "                        request.json, status.json, result.glb (or result.gltf) and metrics.json\n"
          "                        (default ./unfold-data). On startup every job folder is reloaded:\n"
@@ -253,6 +258,12 @@ int effective_workers(const ServerConfig& config) {
   if (config.workers > 0) return config.workers;
   const unsigned hw = std::thread::hardware_concurrency();
   return hw == 0 ? 1 : static_cast<int>(hw);
+}
+
+int effective_threads_per_job(const ServerConfig& config) {
+  if (config.threads_per_job > 0) return config.threads_per_job;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return std::max(1, static_cast<int>(hw) / effective_workers(config));
 }
 
 }  // namespace unfold::server

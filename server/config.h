@@ -20,6 +20,10 @@ struct ServerConfig {
   std::string host = "127.0.0.1";                    //!< --host: address to bind
   int port = 8080;                                   //!< --port: TCP port; 0 picks an ephemeral one
   int workers = 0;                                   //!< --workers: job threads; 0 = hardware concurrency
+  //! --threads-per-job: threads that unfold one job's charts together (the job's worker plus helpers of its
+  //! own, started once); 0 = the hardware concurrency divided by the workers, at least 1, so that all the
+  //! workers busy never run more threads than cores. Results do not depend on it.
+  int threads_per_job = 0;
   std::filesystem::path data_dir = "./unfold-data";  //!< --data-dir: per-job folders live here
   std::size_t max_body_bytes = 256u << 20;           //!< --max-body-mb: request bodies above this get 413
   std::size_t queue_size = 64;  //!< --queue-size: queued (not yet running) jobs before 503
@@ -72,5 +76,8 @@ std::string usage();
 
 //! The worker count to use: config.workers, or the hardware concurrency (at least 1) when 0.
 int effective_workers(const ServerConfig& config);
+
+//! The threads per job to use: config.threads_per_job, or hardware concurrency / workers (at least 1) when 0.
+int effective_threads_per_job(const ServerConfig& config);
 
 }  // namespace unfold::server

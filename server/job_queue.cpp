@@ -4,6 +4,7 @@
 #include <iterator>
 
 #include "pipeline/pipeline.h"
+#include "pool/thread_pool.h"
 
 namespace unfold::server {
 namespace {
@@ -43,7 +44,10 @@ bool is_finished(JobState state) {
 }
 
 JobQueue::JobQueue(const Options& options, Observer observer)
-    : observer_(std::move(observer)), capacity_(options.capacity), timeout_(options.timeout) {
+    : observer_(std::move(observer)),
+      capacity_(options.capacity),
+      timeout_(options.timeout),
+      threads_per_job_(static_cast<std::size_t>(std::max(1, options.threads_per_job))) {
   const int count = std::max(1, options.workers);
   workers_.reserve(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) workers_.emplace_back([this] { worker_loop(); });
@@ -198,6 +202,7 @@ std::size_t JobQueue::queued_count() const {
 }
 
 void JobQueue::worker_loop() {
+  ThreadPool pool(threads_per_job_);  // this worker's helpers, for the one job it runs at a time
   for (;;) {
     std::string id;
     {
@@ -207,11 +212,11 @@ void JobQueue::worker_loop() {
       id = pending_.front();
       pending_.pop_front();
     }
-    run_one(id);
+    run_one(id, pool);
   }
 }
 
-void JobQueue::run_one(const std::string& id) {
+void JobQueue::run_one(const std::string& id, Executor& executor) {
   Work work;
   std::shared_ptr<std::atomic<bool>> cancel;
   JobStatus snapshot;
@@ -231,6 +236,7 @@ void JobQueue::run_one(const std::string& id) {
   if (timeout_.count() > 0) deadline = RunContext::Clock::now() + timeout_;
   RunContext run(
       cancel, [this, id](std::string_view stage, double fraction) { report(id, stage, fraction); }, deadline);
+  run.set_executor(&executor);
   Status outcome = run.check();
   if (outcome) {
     try {

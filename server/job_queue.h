@@ -54,6 +54,9 @@ class JobQueue {
     //! a running job's time budget, from when it starts; past it RunContext::check() fails with timeout
     //! (and the job with it); zero = none
     std::chrono::milliseconds timeout{0};
+    //! threads that run one job's parallel parts: each worker owns a pool of this many (itself included),
+    //! started with the queue, lent to its jobs through RunContext::executor()
+    int threads_per_job = 1;
   };
 
   JobQueue(const Options& options, Observer observer);
@@ -106,7 +109,7 @@ class JobQueue {
   };
 
   void worker_loop();
-  void run_one(const std::string& id);
+  void run_one(const std::string& id, Executor& executor);
   void report(const std::string& id, std::string_view stage, double fraction);
   void finish(const std::string& id, const Status& outcome);
   void notify(const JobStatus& status) const;
@@ -114,6 +117,7 @@ class JobQueue {
   Observer observer_;
   std::size_t capacity_;
   std::chrono::milliseconds timeout_;
+  std::size_t threads_per_job_;
   std::condition_variable idle_;  //!< signalled when a running job finishes (drain waits on it)
   std::size_t running_ = 0;
   mutable std::mutex mutex_;

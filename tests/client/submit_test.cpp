@@ -45,9 +45,11 @@ class SubmitTest : public testing::Test {
   void TearDown() override { fs::remove_all(scratch_); }
 
   // The result of `unfold submit` through a server with `workers` workers.
-  std::vector<std::uint8_t> submit(const std::string& rel, int workers) {
-    testing_support::LocalServer server(UNFOLD_SERVER, (scratch_ / ("data" + std::to_string(workers))).string(),
-                                        {"--workers", std::to_string(workers)});
+  std::vector<std::uint8_t> submit(const std::string& rel, int workers, int threads_per_job = 0) {
+    const std::string tag = std::to_string(workers) + "_" + std::to_string(threads_per_job);
+    testing_support::LocalServer server(UNFOLD_SERVER, (scratch_ / ("data" + tag)).string(),
+                                        {"--workers", std::to_string(workers), "--threads-per-job",
+                                         std::to_string(threads_per_job)});
     EXPECT_TRUE(server.started());
     const fs::path out = scratch_ / ("submit" + std::to_string(workers) + ".glb");
     const auto outcome = run_cli("submit '" + (*corpus::root() / rel).string() + "' -o '" + out.string() +
@@ -56,9 +58,10 @@ class SubmitTest : public testing::Test {
     return corpus::read_file(out);
   }
 
-  std::vector<std::uint8_t> local(const std::string& rel) {
+  std::vector<std::uint8_t> local(const std::string& rel, const std::string& extra = "") {
     const fs::path out = scratch_ / "local.glb";
-    const auto outcome = run_cli("local '" + (*corpus::root() / rel).string() + "' -o '" + out.string() + "'");
+    const auto outcome =
+        run_cli("local '" + (*corpus::root() / rel).string() + "' -o '" + out.string() + "' " + extra);
     EXPECT_EQ(outcome.exit_code, 0) << outcome.stderr_text;
     return corpus::read_file(out);
   }
@@ -71,6 +74,19 @@ TEST_F(SubmitTest, ServerResultEqualsLocalResultWhateverTheWorkers) {
     ASSERT_FALSE(expected.empty());
     EXPECT_EQ(submit(rel, 1), expected) << rel;
     EXPECT_EQ(submit(rel, 2), expected) << rel;
+  }
+}
+
+// Charts unfolded on several threads per job (server) or per file (local) give the same bytes as one thread.
+TEST_F(SubmitTest, ResultIsTheSameWhateverTheThreadsPerJob) {
+  for (const std::string rel : {"scans/spot.glb", "assets/Duck.glb"}) {
+    if (!corpus::root() || !fs::exists(*corpus::root() / rel)) GTEST_SKIP() << rel << " not found";
+    const auto expected = local(rel, "--threads 1");
+    ASSERT_FALSE(expected.empty());
+    EXPECT_EQ(local(rel, "--threads 3"), expected) << rel;
+    EXPECT_EQ(submit(rel, 1, 1), expected) << rel;
+    EXPECT_EQ(submit(rel, 1, 4), expected) << rel;
+    EXPECT_EQ(submit(rel, 2, 2), expected) << rel;
   }
 }
 
