@@ -1,11 +1,25 @@
 #include "param/sparse_solver.h"
 
+#include <mutex>
 #include <string>
 
 #include <Eigen/CholmodSupport>
 #include <omp.h>
 
 namespace unfold {
+namespace {
+
+// CHOLMOD's supernodal factorization and solve call BLAS, and the BLAS Debian ships (openblas-serial 0.3.21,
+// built without USE_LOCKING) shares its work buffers between threads: two solves at once (two server jobs, or
+// two charts of one job) corrupt each other's factors and report them "not positive definite". Those calls
+// are serialized process-wide; ordering, analysis and everything around the solver still run concurrently.
+// The one mutex is synchronization for a third-party library, not state: no result depends on it.
+std::mutex& blas_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+}  // namespace
 
 struct SparseSpdSolver::Impl {
   Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> llt;
@@ -57,6 +71,7 @@ Status SparseSpdSolver::refactor(const Eigen::SparseMatrix<double>& lower) {
   omp_set_num_threads(1);  // as in factor()
   omp_set_max_active_levels(0);
   try {
+    std::lock_guard blas(blas_mutex());
     impl_->llt.factorize(lower);
   } catch (const std::exception& e) {
     return fail(Errc::internal, std::string("sparse factorization failed: ") + e.what());
@@ -74,6 +89,7 @@ Result<Eigen::VectorXd> SparseSpdSolver::solve(const Eigen::VectorXd& b) {
   if (!impl_->factored) return fail(Errc::internal, "sparse solver: solve without a factorization");
   Eigen::VectorXd x;
   try {
+    std::lock_guard blas(blas_mutex());
     x = impl_->llt.solve(b);
   } catch (const std::exception& e) {
     return fail(Errc::internal, std::string("sparse solve failed: ") + e.what());
