@@ -4,12 +4,14 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <numbers>
 #include <numeric>
 #include <string>
 #include <tuple>
 #include <vector>
 
+#include "metrics/bucket_sort.h"
 #include "metrics/metrics.h"
 #include "metrics/overlap_search.h"
 #include "metrics/uv_triangle.h"
@@ -202,9 +204,9 @@ Status label_charts(const UvLayout& layout, Analysis& an, const RunContext& run)
       if (a != b) edges.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(t)});
     }
   }
-  std::sort(edges.begin(), edges.end(), [](const EdgeRecord& x, const EdgeRecord& y) {
-    return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t);
-  });
+  metrics_detail::bucket_sort(
+      edges, layout.corner_uv.size(), [](const EdgeRecord& r) { return r.a; },
+      [](const EdgeRecord& x, const EdgeRecord& y) { return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t); });
   UNFOLD_RETURN_IF_ERROR(run.check());
   std::vector<std::uint32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0u);
@@ -278,9 +280,11 @@ double seam_length(const UvLayout& layout, const Analysis& an) {
         recs.push_back({b, a, an.corner_id[cb], an.corner_id[ca], an.chart[t], ca});
     }
   }
-  std::sort(recs.begin(), recs.end(), [](const SeamRecord& x, const SeamRecord& y) {
-    return std::tie(x.pa, x.pb, x.corner) < std::tie(y.pa, y.pb, y.corner);
-  });
+  metrics_detail::bucket_sort(
+      recs, layout.positions.size(), [](const SeamRecord& r) { return r.pa; },
+      [](const SeamRecord& x, const SeamRecord& y) {
+        return std::tie(x.pa, x.pb, x.corner) < std::tie(y.pa, y.pb, y.corner);
+      });
   double length = 0;
   for (std::size_t s = 0; s < recs.size();) {
     std::size_t e = s + 1;
@@ -309,7 +313,9 @@ void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics&
       verts.emplace_back(layout.triangles[t][k], uv.x() + 0.0, uv.y() + 0.0);
     }
   }
-  std::sort(verts.begin(), verts.end());
+  using Vert = std::tuple<std::uint32_t, double, double>;
+  metrics_detail::bucket_sort(
+      verts, layout.positions.size(), [](const Vert& v) { return std::get<0>(v); }, std::less<Vert>());
   verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
   constexpr double tol = metrics_detail::kInsideTol;
   m.uv_vertices = verts.size();

@@ -98,6 +98,10 @@ TEST(CliOptions, NumbersAreChecked) {
     EXPECT_FALSE(parse({"local", "in.glb", "-o", "o", "--jobs", bad})) << bad;
   EXPECT_TRUE(parse({"submit", "in.glb", "-o", "o", "--retries", "0"}));
   EXPECT_TRUE(parse({"local", "in.glb", "-o", "o", "--jobs", "64"}));
+  for (const char* bad : {"-1", "257", "many"})
+    EXPECT_FALSE(parse({"local", "in.glb", "-o", "o", "--threads", bad})) << bad;
+  EXPECT_EQ(parse({"local", "in.glb", "-o", "o"})->threads, 0);  // 0 = the hardware concurrency
+  EXPECT_EQ(parse({"local", "in.glb", "-o", "o", "--threads", "3"})->threads, 3);
   EXPECT_FALSE(parse({"submit", "in.glb", "-o", "o", "--retries"}));
   EXPECT_FALSE(parse({"submit", "in.glb", "-o", "o", "--api-key"}));
 }
@@ -127,7 +131,7 @@ TEST(CliOptions, HelpIsNotAnErrorAndNamesEveryFlag) {
   EXPECT_EQ(command->mode, Mode::help);
   const std::string text = usage();
   for (const char* flag :
-       {"--api-key", "--retries", "--jobs", "--json", "--metrics-dir", "UNFOLD_API_KEY", "<stem>.glb"})
+       {"--api-key", "--retries", "--jobs", "--threads", "--json", "--metrics-dir", "UNFOLD_API_KEY", "<stem>.glb"})
     EXPECT_NE(text.find(flag), std::string::npos) << flag;
 }
 

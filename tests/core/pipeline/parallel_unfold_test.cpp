@@ -1,5 +1,8 @@
 // Charts unfolded in parallel waves: the output bytes and the metrics (timings aside) are the same with no
 // executor, and with pools of 1, 2 and 4 threads, on corpus meshes whose charts the gate splits.
+#include <cctype>
+#include <cstdio>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -10,12 +13,12 @@
 namespace unfold {
 namespace {
 
-struct Run {
+struct JobOutput {
   std::vector<std::uint8_t> output;
   nlohmann::json metrics;  //!< without the timings, which differ between any two runs
 };
 
-Run run_with(const std::string& rel, Executor* executor) {
+JobOutput run_with(const std::string& rel, Executor* executor) {
   auto bytes = corpus::read(rel);
   RunContext run;
   run.set_executor(executor);
@@ -36,7 +39,7 @@ class ParallelUnfold : public testing::TestWithParam<std::string> {};
 
 TEST_P(ParallelUnfold, SameBytesForAnyThreadCount) {
   UNFOLD_REQUIRE_CORPUS_FILE(GetParam());
-  const Run serial = run_with(GetParam(), nullptr);
+  const JobOutput serial = run_with(GetParam(), nullptr);
   ASSERT_FALSE(serial.output.empty());
   const auto& gate = serial.metrics.at("quality_gate");
   std::printf("[ info     ] %s: %d charts segmented, %d final (%d split flipped, %d overlap, %d stretch)\n",
@@ -45,7 +48,7 @@ TEST_P(ParallelUnfold, SameBytesForAnyThreadCount) {
               gate.at("split_stretch").get<int>());
   for (std::size_t threads : {1u, 2u, 4u}) {
     ThreadPool pool(threads);
-    const Run parallel = run_with(GetParam(), &pool);
+    const JobOutput parallel = run_with(GetParam(), &pool);
     EXPECT_TRUE(parallel.output == serial.output) << GetParam() << " with " << threads << " threads";
     EXPECT_EQ(parallel.metrics, serial.metrics) << GetParam() << " with " << threads << " threads";
   }
@@ -54,7 +57,7 @@ TEST_P(ParallelUnfold, SameBytesForAnyThreadCount) {
 INSTANTIATE_TEST_SUITE_P(Corpus, ParallelUnfold,
                          testing::Values("assets/Duck.glb", "scans/spot.glb", "assets/CesiumMilkTruck.glb",
                                          "synthetic/torus_genus1.glb", "synthetic/disc_with_holes.glb",
-                                         "assets/WaterBottle.glb"),
+                                         "assets/WaterBottle.glb", "scans/stanford_bunny.glb"),
                          [](const auto& info) {
                            std::string name = info.param;
                            for (char& c : name)
