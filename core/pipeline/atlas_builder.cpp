@@ -62,13 +62,15 @@ std::uint64_t* gate_failure(const Chart& chart, const Result<ChartUv>& uv, const
 constexpr std::size_t kPresplitFaces = 8192;
 constexpr double kRaggedBoundary = 10.0;
 
-// True when a big chart's boundary is ragged enough to be split before unfolding. `faces` is sorted.
+// True when a big chart's boundary is ragged enough to be split before unfolding. `faces` is sorted. A bit
+// per mesh face marks the chart: a binary search per neighbour cost 2.7 s of 24 on the 2M-triangle sphere.
 bool presplit(const Topology& topology, const std::vector<FaceIndex>& faces, const MethodOptions& method) {
   if (faces.size() < kPresplitFaces || fixes_boundary(method)) return false;
+  std::vector<bool> inside(topology.faces.size(), false);
+  for (FaceIndex f : faces) inside[f] = true;
   std::size_t boundary = 0;
   for (FaceIndex f : faces)
-    for (FaceIndex g : topology.neighbor[f])
-      boundary += g == kNone || !std::binary_search(faces.begin(), faces.end(), g);
+    for (FaceIndex g : topology.neighbor[f]) boundary += g == kNone || !inside[g];
   return double(boundary) > kRaggedBoundary * std::sqrt(double(faces.size()));
 }
 
