@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -229,7 +231,11 @@ Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas at
     std::vector<ChartOutcome> outcomes(wave.size());
     run.executor().parallel_for(wave.size(), [&](std::size_t k) {
       const std::size_t i = schedule[k];
-      outcomes[i] = flatten_one(topology, std::move(wave[i].second), method, quiet);
+      try {  // an executor's task must not throw: out of memory fails this job, not the helper thread
+        outcomes[i] = flatten_one(topology, std::move(wave[i].second), method, quiet);
+      } catch (const std::exception& e) {
+        outcomes[i].error = Error{Errc::internal, std::string("unfolding a chart failed: ") + e.what()};
+      }
       if (outcomes[i].flat) progress.add(outcomes[i].flat->chart.triangles.size());
     });
     std::vector<std::pair<std::size_t, PendingChart>> next;
