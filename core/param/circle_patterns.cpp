@@ -160,11 +160,14 @@ struct AngleConstraints {
     Eigen::VectorXd coupling;
     double last = 0.0;
   };
-  Normal normal_matrix(const std::vector<char>& fixed) const {
+  //! `ridge` is added to B's diagonal (see kRidge).
+  Normal normal_matrix(const std::vector<char>& fixed, double ridge) const {
     Normal n;
     n.coupling = Eigen::VectorXd::Zero(global);
     std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(3 * topo->edges.size());
+    triplets.reserve(3 * topo->edges.size() + static_cast<std::size_t>(global));
+    if (ridge > 0.0)
+      for (std::int64_t i = 0; i < global; ++i) triplets.emplace_back(i, i, ridge);
     for (std::size_t e = 0; e < topo->edges.size(); ++e) {
       if (fixed[e]) continue;
       const std::int64_t ra = topo->interior_index[topo->edges[e].a],
@@ -198,25 +201,85 @@ struct AngleConstraints {
 };
 
 constexpr int kRefinements = 3;  //!< extra residual solves: the constraint rows must hold to rounding
+//! With cocircular edges fixed at pi the free edges of a grid of cyclic quads form a bipartite graph, and
+//! the vertex rows are dependent (their alternating sum has no free edge): A A^T is singular, and on data
+//! rounded to floats (a cyclic quad mesh is cocircular only to ~1e-7) slightly inconsistent. This ridge on
+//! its diagonal makes it definite; A^T lambda does not see the null direction, so theta is the
+//! least-squares solution (exact wherever the rows are independent: the refinements remove the ridge's
+//! bias), and the rows' inconsistency is left spread evenly over the vertices.
+constexpr double kRidge = 1e-9;
+//! Vertex rows may miss their angle sum by this much (radians) after the solve: the inconsistency of a
+//! cyclic quad grid in floats, spread over its vertices, is orders of magnitude smaller; a vertex whose
+//! edges are all cocircular misses it by O(1).
+constexpr double kFlatnessSlack = 1e-6;
+
+//! Step 1's result: the intersection angles, and which interior edges join two cocircular triangles.
+struct Angles {
+  std::vector<double> theta;
+  std::vector<char> cocircular;  //!< per edge: theta = pi, its two triangles share one circle (merged)
+};
+
+//! Checks that the vertex rows hold (to kFlatnessSlack) and, when cocircular edges left them slightly
+//! inconsistent, restores sum theta = pi #triangles exactly (spread over the free edges): the radii problem
+//! has no solution without it (its gradient sums to pi #triangles - sum theta).
+Result<Angles> finish_angles(const Chart& chart, const AngleConstraints& constraints,
+                             const std::vector<char>& fixed, bool any_cocircular, Angles out) {
+  const Eigen::VectorXd r = constraints.residual(out.theta);
+  if (r.size() > 0 && !(r.cwiseAbs().maxCoeff() <= kFlatnessSlack))
+    return fail(Errc::unprocessable,
+                "circle_patterns: the angle constraints cannot be met (a vertex's edges are all cocircular "
+                "or fixed on their bounds)");
+  if (!any_cocircular) return out;
+  long double deficit = static_cast<long double>(kPi) * chart.triangles.size();
+  std::size_t free_edges = 0;
+  for (std::size_t e = 0; e < out.theta.size(); ++e) {
+    deficit -= out.theta[e];
+    free_edges += fixed[e] ? 0 : 1;
+  }
+  if (free_edges == 0) return out;
+  const double share = static_cast<double>(deficit / static_cast<long double>(free_edges));
+  for (std::size_t e = 0; e < out.theta.size(); ++e)
+    if (!fixed[e]) out.theta[e] += share;
+  return out;
+}
 
 //! Step 1: intersection angles closest to the 3D ones under the flatness constraints (see the header).
-Result<std::vector<double>> intersection_angles(const Chart& chart, const Topology& topo,
-                                                const std::vector<std::array<double, 3>>& angles,
-                                                double margin, RunContext& run) {
+//! An interior edge whose angle reaches pi - margin is not clamped there but fixed at pi: its two triangles
+//! are cocircular (the rectangles of a regular grid) and share one circle, as in the paper, instead of a
+//! kite of angle `margin` whose radii energy is stiff (1 / margin) and stalls Newton.
+Result<Angles> intersection_angles(const Chart& chart, const Topology& topo,
+                                   const std::vector<std::array<double, 3>>& angles, double margin,
+                                   RunContext& run) {
   const std::size_t ne = topo.edges.size();
   std::vector<double> target(ne, 0.0);
   for (std::uint32_t f = 0; f < chart.triangles.size(); ++f)
     for (int k = 0; k < 3; ++k) target[topo.opposite[f][k]] += angles[f][k];
-  for (double& x : target) x = std::clamp(x, margin, kPi - margin);
 
   const AngleConstraints constraints{&chart, &topo, topo.interior + 1, topo.interior};
   std::vector<char> fixed(ne, 0);
-  std::vector<double> theta = target;
+  Angles out{target, std::vector<char>(ne, 0)};
+  std::vector<double>& theta = out.theta;
+  // Puts edge e on its bound: cocircular (pi) for an interior edge past the upper one, else clamped.
+  const auto bound = [&](std::size_t e, double value) {
+    fixed[e] = 1;
+    if (topo.edges[e].f1 != kNone && value > kPi - margin) {
+      out.cocircular[e] = 1;
+      theta[e] = kPi;
+    } else {
+      theta[e] = std::clamp(value, margin, kPi - margin);
+    }
+  };
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (topo.edges[e].f1 != kNone && target[e] > kPi - margin) bound(e, target[e]);
+    target[e] = std::clamp(target[e], margin, kPi - margin);  // a free edge starts within its bounds
+  }
+  bool any_cocircular = false;
   for (int round = 0; round < kMaxActiveSetRounds; ++round) {
     UNFOLD_RETURN_IF_ERROR(run.check());
     for (std::size_t e = 0; e < ne; ++e)
       if (!fixed[e]) theta[e] = target[e];  // least squares from the targets, fixed edges on their bounds
-    const AngleConstraints::Normal normal = constraints.normal_matrix(fixed);
+    any_cocircular = std::find(out.cocircular.begin(), out.cocircular.end(), 1) != out.cocircular.end();
+    const AngleConstraints::Normal normal = constraints.normal_matrix(fixed, any_cocircular ? kRidge : 0.0);
     // [B c; c^T d] lambda = r by the Schur complement of B: two solves with one factorization.
     SparseSpdSolver solver;
     Eigen::VectorXd y2 = Eigen::VectorXd::Zero(constraints.global);
@@ -252,11 +315,10 @@ Result<std::vector<double>> intersection_angles(const Chart& chart, const Topolo
     bool violated = false;
     for (std::size_t e = 0; e < ne; ++e)
       if (!fixed[e] && !(theta[e] >= margin && theta[e] <= kPi - margin)) {
-        theta[e] = std::clamp(theta[e], margin, kPi - margin);
-        fixed[e] = 1;
+        bound(e, theta[e]);
         violated = true;
       }
-    if (!violated) return theta;
+    if (!violated) return finish_angles(chart, constraints, fixed, any_cocircular, std::move(out));
   }
   return fail(Errc::unprocessable, "circle_patterns: no intersection angles within the bounds were found");
 }
@@ -273,57 +335,100 @@ double kite_weight(double x, double theta) {
   return std::sin(theta) / (4.0 * (s * s + c * c));
 }
 
-struct Radii {
-  const Chart* chart = nullptr;
-  const Topology* topo = nullptr;
-  const std::vector<double>* theta = nullptr;
-  std::vector<double> constant;  //!< per triangle: pi minus its boundary edges' theta
+//! The circles: one per triangle, except that cocircular triangles (joined by a cocircular edge) share one,
+//! the paper's merged faces (a cyclic polygon). An interior edge whose two sides share a circle is internal.
+struct Circles {
+  std::vector<std::uint32_t> of;  //!< triangle -> circle, numbered by first triangle (triangle 0 in circle 0)
+  std::uint32_t count = 0;
+  std::vector<char> internal;  //!< per edge: both sides in one circle (no kite, no unknown)
 };
 
-//! The energy S(rho) and its gradient: pi - (angle sum) per triangle.
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t f) {
+  while (parent[f] != f) f = parent[f] = parent[parent[f]];
+  return f;
+}
+
+Circles merge_cocircular(std::size_t triangles, const Topology& topo, const std::vector<char>& cocircular) {
+  std::vector<std::uint32_t> parent(triangles);
+  for (std::uint32_t f = 0; f < triangles; ++f) parent[f] = f;
+  for (std::size_t e = 0; e < topo.edges.size(); ++e)
+    if (cocircular[e]) {
+      const std::uint32_t x = find_root(parent, topo.edges[e].f0), y = find_root(parent, topo.edges[e].f1);
+      parent[std::max(x, y)] = std::min(x, y);  // the root is the smallest triangle: deterministic
+    }
+  Circles c;
+  c.of.assign(triangles, kNone);
+  for (std::uint32_t f = 0; f < triangles; ++f) {
+    const std::uint32_t root = find_root(parent, f);
+    c.of[f] = root == f ? c.count++ : c.of[root];  // a root precedes its members
+  }
+  c.internal.assign(topo.edges.size(), 0);
+  for (std::size_t e = 0; e < topo.edges.size(); ++e)
+    c.internal[e] = topo.edges[e].f1 != kNone && c.of[topo.edges[e].f0] == c.of[topo.edges[e].f1];
+  return c;
+}
+
+struct Radii {
+  const Topology* topo = nullptr;
+  const std::vector<double>* theta = nullptr;
+  const Circles* circles = nullptr;
+  //! per circle: pi per triangle minus the theta of its boundary and internal edges (an internal edge's
+  //! two kite angles always sum to its theta)
+  std::vector<double> constant;
+};
+
+//! The energy S(rho) over the circles and its gradient: pi - (angle sum) per circle.
 struct Evaluation {
   double energy = 0.0, magnitude = 0.0;
   Eigen::VectorXd gradient;
 };
 
+//! True for an edge between two circles: a kite, a term of the energy.
+bool is_kite(const Radii& p, std::size_t e) {
+  return p.topo->edges[e].f1 != kNone && !p.circles->internal[e];
+}
+
 Result<Evaluation> evaluate(const Radii& p, const std::vector<double>& rho, RunContext& run) {
   Evaluation out;
-  const std::size_t nf = p.chart->triangles.size();
-  out.gradient = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nf));
-  for (std::size_t f = 0; f < nf; ++f) {
-    out.gradient[f] = p.constant[f];
-    out.energy += p.constant[f] * rho[f];
-    out.magnitude += std::abs(p.constant[f] * rho[f]);
+  const std::size_t nc = p.circles->count;
+  out.gradient = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nc));
+  for (std::size_t c = 0; c < nc; ++c) {
+    out.gradient[c] = p.constant[c];
+    out.energy += p.constant[c] * rho[c];
+    out.magnitude += std::abs(p.constant[c] * rho[c]);
   }
   for (std::size_t e = 0; e < p.topo->edges.size(); ++e) {
     if (e % kCheckEvery == 0) UNFOLD_RETURN_IF_ERROR(run.check());
+    if (!is_kite(p, e)) continue;
     const Edge& edge = p.topo->edges[e];
-    if (edge.f1 == kNone) continue;
-    const double theta = (*p.theta)[e], x = rho[edge.f1] - rho[edge.f0];
-    const double term = -theta * rho[edge.f1] + param_detail::im_dilog(std::exp(x), kPi - theta);
+    const std::uint32_t c0 = p.circles->of[edge.f0], c1 = p.circles->of[edge.f1];
+    const double theta = (*p.theta)[e], x = rho[c1] - rho[c0];
+    const double term = -theta * rho[c1] + param_detail::im_dilog(std::exp(x), kPi - theta);
     out.energy += term;
     out.magnitude += std::abs(term);
-    out.gradient[edge.f0] -= kite_angle(x, theta);
-    out.gradient[edge.f1] -= kite_angle(-x, theta);
+    out.gradient[c0] -= kite_angle(x, theta);
+    out.gradient[c1] -= kite_angle(-x, theta);
   }
   return out;
 }
 
-//! Lower triangle of the energy's Hessian (a weighted Laplacian of the dual graph) without triangle 0.
+//! Lower triangle of the energy's Hessian (a weighted Laplacian of the circles' graph) without circle 0.
+//! Its pattern depends on the topology only, so Newton analyses it once.
 Eigen::SparseMatrix<double> hessian(const Radii& p, const std::vector<double>& rho) {
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(3 * p.topo->edges.size());
-  const auto unknown = [](std::uint32_t f) { return static_cast<std::int64_t>(f) - 1; };
+  const auto unknown = [](std::uint32_t c) { return static_cast<std::int64_t>(c) - 1; };
   for (std::size_t e = 0; e < p.topo->edges.size(); ++e) {
+    if (!is_kite(p, e)) continue;
     const Edge& edge = p.topo->edges[e];
-    if (edge.f1 == kNone) continue;
-    const double w = kite_weight(rho[edge.f1] - rho[edge.f0], (*p.theta)[e]);
-    const std::int64_t i = unknown(edge.f0), j = unknown(edge.f1);
+    const std::uint32_t c0 = p.circles->of[edge.f0], c1 = p.circles->of[edge.f1];
+    const double w = kite_weight(rho[c1] - rho[c0], (*p.theta)[e]);
+    const std::int64_t i = unknown(c0), j = unknown(c1);
     if (i >= 0) triplets.emplace_back(i, i, w);
     if (j >= 0) triplets.emplace_back(j, j, w);
     if (i >= 0 && j >= 0) triplets.emplace_back(std::max(i, j), std::min(i, j), -w);
   }
-  const auto n = static_cast<Eigen::Index>(p.chart->triangles.size() - 1);
+  const auto n = static_cast<Eigen::Index>(p.circles->count - 1);
   Eigen::SparseMatrix<double> lower(n, n);
   lower.setFromTriplets(triplets.begin(), triplets.end());
   return lower;
@@ -331,7 +436,8 @@ Eigen::SparseMatrix<double> hessian(const Radii& p, const std::vector<double>& r
 
 double max_abs(const Eigen::VectorXd& g) { return g.size() ? g.cwiseAbs().maxCoeff() : 0.0; }
 
-//! Step 2: Newton on the radii from the 3D circumradii, triangle 0's radius held. Returns the iterations.
+//! Step 2: Newton on the radii (one per circle) from the 3D circumradii, circle 0's radius held. Returns
+//! the iterations.
 Result<int> solve_radii(const Radii& p, std::vector<double>& rho, const CirclePatternsOptions& options,
                         RunContext& run) {
   auto state = evaluate(p, rho, run);
@@ -340,10 +446,10 @@ Result<int> solve_radii(const Radii& p, std::vector<double>& rho, const CirclePa
   SparseSpdSolver solver;
   int iterations = 0, small_steps = 0;
   std::vector<double> trial(rho.size());
-  while (error > options.tolerance && iterations < options.max_iterations) {
+  while (error > options.tolerance && iterations < options.max_iterations && rho.size() > 1) {
     UNFOLD_RETURN_IF_ERROR(run.check());
     run.progress("circle_patterns", static_cast<double>(iterations) / options.max_iterations);
-    UNFOLD_RETURN_IF_ERROR(solver.factor(hessian(p, rho)));
+    UNFOLD_RETURN_IF_ERROR(solver.refactor(hessian(p, rho)));  // analysed on the first step only
     const Eigen::VectorXd g = state->gradient.tail(state->gradient.size() - 1);
     auto step = solver.solve(-g);
     if (!step) return std::unexpected(step.error());
@@ -384,6 +490,66 @@ double circumradius_log(std::array<double, 3> l) {
   const double c = l[0], b = l[1], a = l[2];
   const double sixteen_area2 = (a + (b + c)) * (c - (a - b)) * (c + (a - b)) * (a + (b - c));
   return std::log(a * b * c / std::sqrt(sixteen_area2));
+}
+
+//! Every triangle's angle opposite each corner's edge (corner k -> edge k+1). Across a kite it is the kite
+//! angle; on the boundary theta. Inside a circle the radii fix only the polygon's outer angles: the angles
+//! at internal edges follow from the triangle sums (pi) and the internal edges (the two sides sum to theta),
+//! propagated from the polygon's ears inwards. Unprocessable if an angle leaves (0, pi).
+Result<std::vector<std::array<double, 3>>> opposite_angles(const Chart& work, const Topology& topo,
+                                                           const std::vector<double>& theta,
+                                                           const Circles& circles,
+                                                           const std::vector<double>& rho) {
+  const std::size_t nf = work.triangles.size();
+  std::vector<std::array<double, 3>> angle(nf);
+  std::vector<std::array<char, 3>> known(nf, {1, 1, 1});
+  std::vector<int> unknown(nf, 0);
+  for (std::uint32_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t e = topo.opposite[f][k];
+      const Edge& edge = topo.edges[e];
+      if (edge.f1 == kNone) {
+        angle[f][k] = theta[e];
+      } else if (circles.internal[e]) {
+        known[f][k] = 0;
+        ++unknown[f];
+      } else {
+        const std::uint32_t other = edge.f0 == f ? edge.f1 : edge.f0;
+        angle[f][k] = kite_angle(rho[circles.of[other]] - rho[circles.of[f]], theta[e]);
+      }
+    }
+  std::vector<std::uint32_t> queue;
+  for (std::uint32_t f = 0; f < nf; ++f)
+    if (unknown[f] == 1) queue.push_back(f);
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::uint32_t f = queue[head];
+    if (unknown[f] != 1) continue;
+    int k = 0;
+    while (known[f][k]) ++k;
+    angle[f][k] = kPi;
+    for (int i = 0; i < 3; ++i)
+      if (i != k) angle[f][k] -= angle[f][i];
+    known[f][k] = 1;
+    unknown[f] = 0;
+    for (int i = 0; i < 3; ++i) {  // across every internal edge of f: the other side, if still open
+      const std::uint32_t e = topo.opposite[f][i];
+      if (!circles.internal[e]) continue;
+      const Edge& edge = topo.edges[e];
+      const std::uint32_t g = edge.f0 == f ? edge.f1 : edge.f0;
+      int j = 0;
+      while (topo.opposite[g][j] != e) ++j;
+      if (known[g][j]) continue;
+      angle[g][j] = theta[e] - angle[f][i];
+      known[g][j] = 1;
+      if (--unknown[g] == 1) queue.push_back(g);
+    }
+  }
+  for (std::uint32_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k)
+      if (!known[f][k] || !(angle[f][k] > 0.0 && angle[f][k] < kPi))
+        return fail(Errc::unprocessable, "circle_patterns: triangle " + std::to_string(f) +
+                                             " of a cocircular polygon has no valid angles");
+  return angle;
 }
 
 //! Every vertex's angle sum in cetm's flat metric, or empty (a free boundary) when boundary_from_cetm is off
@@ -439,34 +605,35 @@ Result<ChartUv> circle_patterns(const Chart& chart, const CirclePatternsOptions&
   if (!boundary_sums) return std::unexpected(boundary_sums.error());
   auto topo = build_topology(work, *boundary_sums);
   if (!topo) return std::unexpected(topo.error());
-  auto theta = intersection_angles(work, *topo, *angles, options.min_angle, run);
-  if (!theta) return std::unexpected(theta.error());
+  auto angles_out = intersection_angles(work, *topo, *angles, options.min_angle, run);
+  if (!angles_out) return std::unexpected(angles_out.error());
+  const std::vector<double>& theta = angles_out->theta;
 
-  Radii p{&work, &*topo, &*theta, std::vector<double>(work.triangles.size(), kPi)};
+  const Circles circles = merge_cocircular(work.triangles.size(), *topo, angles_out->cocircular);
+  Radii p{&*topo, &theta, &circles, std::vector<double>(circles.count, 0.0)};
+  for (std::uint32_t f = 0; f < work.triangles.size(); ++f) p.constant[circles.of[f]] += kPi;
   for (std::size_t e = 0; e < topo->edges.size(); ++e)
-    if (topo->edges[e].f1 == kNone) p.constant[topo->edges[e].f0] -= (*theta)[e];
-  std::vector<double> rho(work.triangles.size());
-  for (std::size_t f = 0; f < work.triangles.size(); ++f) rho[f] = circumradius_log(metric[f]);
+    if (!is_kite(p, e)) p.constant[circles.of[topo->edges[e].f0]] -= theta[e];
+  // Initial log radii: the mean of the circle's 3D circumradii (equal when exactly cocircular).
+  std::vector<double> rho(circles.count, 0.0), members(circles.count, 0.0);
+  for (std::size_t f = 0; f < work.triangles.size(); ++f) {
+    rho[circles.of[f]] += circumradius_log(metric[f]);
+    members[circles.of[f]] += 1.0;
+  }
+  for (std::size_t c = 0; c < rho.size(); ++c) rho[c] /= members[c];
   auto iterations = solve_radii(p, rho, options, run);
   if (!iterations) return std::unexpected(iterations.error());
 
-  // Step 3: the angle opposite each edge, then l = 2 r sin(angle opposite), edge k = (t[k], t[k+1]).
+  auto triangle_angles = opposite_angles(work, *topo, theta, circles, rho);
+  if (!triangle_angles) return std::unexpected(triangle_angles.error());
+  // Step 3: l = 2 r sin(angle opposite), edge k = (t[k], t[k+1]).
   std::vector<std::array<double, 3>> lengths(work.triangles.size());
   double residual = 0.0;
   for (std::uint32_t f = 0; f < work.triangles.size(); ++f) {
-    double sum = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t e = topo->opposite[f][k];
-      const Edge& edge = topo->edges[e];
-      double angle = (*theta)[e];
-      if (edge.f1 != kNone) {
-        const std::uint32_t other = edge.f0 == f ? edge.f1 : edge.f0;
-        angle = kite_angle(rho[other] - rho[f], (*theta)[e]);
-      }
-      sum += angle;
-      lengths[f][(k + 1) % 3] = 2.0 * std::exp(rho[f]) * std::sin(angle);
-    }
-    residual = std::max(residual, std::abs(sum - kPi));
+    const std::array<double, 3>& angle = (*triangle_angles)[f];
+    for (int k = 0; k < 3; ++k)
+      lengths[f][(k + 1) % 3] = 2.0 * std::exp(rho[circles.of[f]]) * std::sin(angle[k]);
+    residual = std::max(residual, std::abs(angle[0] + angle[1] + angle[2] - kPi));
   }
   auto uv = layout_from_lengths(work, lengths, run);
   if (!uv) return std::unexpected(uv.error());

@@ -12,13 +12,19 @@
 //!     refinement. SIMPLIFICATION of the paper's bounded QP: the bounds min_angle <= theta_e, pi - theta_e
 //!     are enforced by clamping the targets and then by an active set that only grows (an edge that leaves
 //!     the bounds is fixed on its bound and the system re-solved); the paper solves the QP with bounds
-//!     exactly. After step 0 only nearly cocircular edges are clamped.
-//!  2. radii: rho = log r per triangle minimizes the paper's convex energy (Im Li2 terms), whose gradient is
-//!     pi minus the triangle's angle sum, the angle at the corner opposite an interior edge being the kite
-//!     half-angle phi(rho_other - rho_own, theta_e) and opposite a boundary edge theta_e itself. Newton with
-//!     a backtracking line search from the circumradii, one radius held fixed (the energy sees differences).
-//!  3. layout: triangle angles from (rho, theta), lengths l_e = 2 r sin(angle opposite), layout_from_lengths
-//!     of the (intrinsic) triangles; the chart's triangles take the UVs of their vertices.
+//!     exactly. After step 0 only nearly cocircular edges reach the upper bound pi - min_angle; such an
+//!     interior edge is not clamped there but set to pi: its two triangles are cocircular and share one
+//!     circle (the paper's merged faces; every quad of a regular grid is such a pair). Clamped instead,
+//!     its kite is degenerate, the radii energy 1/min_angle stiff, and Newton stalled on regular grids.
+//!  2. radii: rho = log r per circle (a triangle, or a cyclic polygon of merged triangles) minimizes the
+//!     paper's convex energy (Im Li2 terms), whose gradient is pi minus the circle's angle sum, the angle at
+//!     the corner opposite an edge between two circles being the kite half-angle
+//!     phi(rho_other - rho_own, theta_e) and opposite a boundary edge theta_e itself. Newton with a
+//!     backtracking line search from the circumradii, one radius held fixed (the energy sees differences),
+//!     the Hessian's pattern analysed once.
+//!  3. layout: triangle angles from (rho, theta) (inside a polygon from the triangle sums, ear by ear),
+//!     lengths l_e = 2 r sin(angle opposite), layout_from_lengths of the (intrinsic) triangles; the chart's
+//!     triangles take the UVs of their vertices.
 //!
 //! Guarantees: every angle of the working triangles lies in (0, pi) by construction, so the converged metric
 //! has no degenerate or flipped triangle and its layout is flip-free; interior angle sums are 2pi; a planar

@@ -294,6 +294,87 @@ TEST(CirclePatterns, SegmentedScanChartsFollowCetm) {
   EXPECT_GT(worst_free, 1.5);
 }
 
+//! A w x h rectangle grid of n x m cells whose diagonals alternate from cell to cell (a "union jack" when
+//! n, m are even); every quad a rectangle, so every diagonal joins two cocircular triangles.
+TriangleMesh alternating_grid(int n, int m, double w, double h) {
+  TriangleMesh mesh = fixtures::grid_plane(n, m, w, h);
+  mesh.triangles.clear();
+  auto id = [n](int i, int j) { return static_cast<VertexIndex>(j * (n + 1) + i); };
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < n; ++i) {
+      const VertexIndex a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      if ((i + j) % 2 == 0) {
+        mesh.triangles.push_back({a, b, c});
+        mesh.triangles.push_back({a, c, d});
+      } else {
+        mesh.triangles.push_back({a, b, d});
+        mesh.triangles.push_back({b, c, d});
+      }
+    }
+  return mesh;
+}
+
+int intrinsic_flips(const Chart& chart) {
+  std::vector<std::array<double, 3>> lengths(chart.triangles.size());
+  for (std::size_t f = 0; f < chart.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      lengths[f][k] =
+          (chart.positions[chart.triangles[f][(k + 1) % 3]] - chart.positions[chart.triangles[f][k]]).norm();
+  RunContext run;
+  auto idt = param_detail::intrinsic_delaunay(chart.triangles, lengths, run);
+  EXPECT_TRUE(idt) << (idt ? "" : idt.error().message);
+  return idt ? idt->flips : -1;
+}
+
+// Regular grids (terrains, CAD patches): every quad is cocircular, so the diagonals' intersection angles are
+// pi. Those triangles share a circle (instead of a stiff kite clamped at min_angle, which stalled Newton
+// with an angle-sum error of pi/2): Newton converges, nothing is flipped, developable grids unroll
+// isometrically and the angle distortion is LSCM's.
+TEST(CirclePatterns, RegularGridsConvergeAndUnrollIsometrically) {
+  struct Case {
+    const char* name;
+    TriangleMesh mesh;
+    bool developable;
+  };
+  TriangleMesh bump = fixtures::grid_plane(40, 40);  // a smooth height field over a regular grid
+  for (Eigen::Vector3d& q : bump.positions)
+    q.z() = 0.3 * std::exp(-(q.head<2>() - Eigen::Vector2d(0.5, 0.5)).squaredNorm() / (2 * 0.15 * 0.15));
+  // A cone patch stored in floats, as glTF does: its isosceles-trapezoid quads are cocircular to ~1e-7
+  // only, which leaves the cyclic-quad angle system slightly inconsistent.
+  TriangleMesh cone = fixtures::grid_plane(32, 32);
+  for (Eigen::Vector3d& q : cone.positions) {
+    const double a = 0.6 * std::numbers::pi * q.x(), r = 1.0 + 2.0 * q.y();
+    q = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.8 * r).cast<float>().cast<double>();
+  }
+  const Case cases[] = {{"rectangle grid", fixtures::grid_plane(30, 20, 1.5, 0.7), true},
+                        {"cone patch in floats", cone, true},
+                        {"cylinder patch", fixtures::cylinder_patch(40, 12, 1.0, 2.0, 1.0), true},
+                        {"alternating diagonals", alternating_grid(24, 18, 1.0, 0.6), true},
+                        {"bump over a grid", bump, false}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const Chart chart = to_chart(c.mesh);
+    RunContext run;
+    auto l = lscm(chart, {}, run);
+    ASSERT_TRUE(l);
+    auto uv = circle_patterns(chart, {}, run);
+    ASSERT_TRUE(uv) << uv.error().message;
+    const double cp = qc_mean(chart, uv->uv), ls = qc_mean(chart, l->uv);
+    std::printf("%s: %zu triangles, %d iterations, residual %.3g, qc %.6f (lscm %.6f), L2 %.6f, edge error "
+                "%.3g\n",
+                c.name, chart.triangles.size(), uv->iterations, uv->residual, cp, ls, l2_stretch(chart, uv->uv),
+                edge_length_error(chart, uv->uv, 1.0));
+    EXPECT_LE(uv->residual, 1e-9);
+    EXPECT_EQ(count_flipped(chart, uv->uv), 0);
+    EXPECT_NEAR(cp, ls, 0.02 * ls);
+    if (c.developable) {
+      EXPECT_EQ(intrinsic_flips(chart), 0);
+      EXPECT_LT(edge_length_error(chart, uv->uv, 1.0), 1e-6);
+      EXPECT_NEAR(l2_stretch(chart, uv->uv), 1.0, 1e-6);
+    }
+  }
+}
+
 TEST(CirclePatterns, SingleTriangleDeterminismAndErrors) {
   Chart one;
   one.positions = {{0, 0, 0}, {1, 2, 0.5}, {-1, 1, 2}};
