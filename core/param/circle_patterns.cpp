@@ -169,16 +169,17 @@ struct AngleConstraints {
     if (ridge > 0.0)
       for (std::int64_t i = 0; i < global; ++i) triplets.emplace_back(i, i, ridge);
     for (std::size_t e = 0; e < topo->edges.size(); ++e) {
-      if (fixed[e]) continue;
+      // A fixed edge keeps its entries, as zeros: B's pattern stays that of every edge, analysed once.
+      const double w = fixed[e] ? 0.0 : 1.0;
       const std::int64_t ra = topo->interior_index[topo->edges[e].a],
                          rb = topo->interior_index[topo->edges[e].b];
-      if (topo->free_boundary) n.last += 1.0;
+      if (topo->free_boundary) n.last += w;
       for (const std::int64_t ri : {ra, rb}) {
         if (ri < 0) continue;
-        triplets.emplace_back(ri, ri, 1.0);
-        if (topo->free_boundary) n.coupling[ri] -= 1.0;
+        triplets.emplace_back(ri, ri, w);
+        if (topo->free_boundary) n.coupling[ri] -= w;
       }
-      if (ra >= 0 && rb >= 0) triplets.emplace_back(std::max(ra, rb), std::min(ra, rb), 1.0);
+      if (ra >= 0 && rb >= 0) triplets.emplace_back(std::max(ra, rb), std::min(ra, rb), w);
     }
     n.vertex_block.resize(global, global);
     n.vertex_block.setFromTriplets(triplets.begin(), triplets.end());
@@ -208,6 +209,11 @@ constexpr int kRefinements = 3;  //!< extra residual solves: the constraint rows
 //! least-squares solution (exact wherever the rows are independent: the refinements remove the ridge's
 //! bias), and the rows' inconsistency is left spread evenly over the vertices.
 constexpr double kRidge = 1e-9;
+//! An interior edge whose 3D angle is within this of pi (radians) joins two cocircular triangles (float
+//! coordinates leave ~1e-5 on a 1M-triangle grid): it is set to pi and its triangles merged. Edges nearer
+//! pi than min_angle but farther than this are clamped as before: merging the whole band (1e-3) on a height
+//! field over a grid took 20 active-set rounds and stiff Newton steps (3 min against 50 s).
+constexpr double kCocircularSlack = 1e-4;
 //! Vertex rows may miss their angle sum by this much (radians) after the solve: the inconsistency of a
 //! cyclic quad grid in floats, spread over its vertices, is orders of magnitude smaller; a vertex whose
 //! edges are all cocircular misses it by O(1).
@@ -227,8 +233,8 @@ Result<Angles> finish_angles(const Chart& chart, const AngleConstraints& constra
   const Eigen::VectorXd r = constraints.residual(out.theta);
   if (r.size() > 0 && !(r.cwiseAbs().maxCoeff() <= kFlatnessSlack))
     return fail(Errc::unprocessable,
-                "circle_patterns: the angle constraints cannot be met (a vertex's edges are all cocircular "
-                "or fixed on their bounds)");
+                "circle_patterns: the angle constraints cannot be met with the cocircular and clamped edges "
+                "fixed (a vertex with too much curvature for its free edges)");
   if (!any_cocircular) return out;
   long double deficit = static_cast<long double>(kPi) * chart.triangles.size();
   std::size_t free_edges = 0;
@@ -244,9 +250,9 @@ Result<Angles> finish_angles(const Chart& chart, const AngleConstraints& constra
 }
 
 //! Step 1: intersection angles closest to the 3D ones under the flatness constraints (see the header).
-//! An interior edge whose angle reaches pi - margin is not clamped there but fixed at pi: its two triangles
-//! are cocircular (the rectangles of a regular grid) and share one circle, as in the paper, instead of a
-//! kite of angle `margin` whose radii energy is stiff (1 / margin) and stalls Newton.
+//! An interior edge whose 3D angle is pi up to kCocircularSlack is not clamped but fixed at pi: its two
+//! triangles are cocircular (the rectangles of a regular grid) and share one circle, as in the paper,
+//! instead of a kite of angle `margin` whose radii energy is stiff (1 / margin) and stalls Newton.
 Result<Angles> intersection_angles(const Chart& chart, const Topology& topo,
                                    const std::vector<std::array<double, 3>>& angles, double margin,
                                    RunContext& run) {
@@ -262,18 +268,18 @@ Result<Angles> intersection_angles(const Chart& chart, const Topology& topo,
   // Puts edge e on its bound: cocircular (pi) for an interior edge past the upper one, else clamped.
   const auto bound = [&](std::size_t e, double value) {
     fixed[e] = 1;
-    if (topo.edges[e].f1 != kNone && value > kPi - margin) {
-      out.cocircular[e] = 1;
-      theta[e] = kPi;
-    } else {
-      theta[e] = std::clamp(value, margin, kPi - margin);
-    }
+    theta[e] = std::clamp(value, margin, kPi - margin);
   };
+  const double merge_above = kPi - std::min(margin, kCocircularSlack);
   for (std::size_t e = 0; e < ne; ++e) {
-    if (topo.edges[e].f1 != kNone && target[e] > kPi - margin) bound(e, target[e]);
+    if (topo.edges[e].f1 != kNone && target[e] > merge_above) {
+      fixed[e] = out.cocircular[e] = 1;
+      theta[e] = kPi;
+    }
     target[e] = std::clamp(target[e], margin, kPi - margin);  // a free edge starts within its bounds
   }
   bool any_cocircular = false;
+  SparseSpdSolver solver;  // the pattern of B is the same in every round: analysed in the first only
   for (int round = 0; round < kMaxActiveSetRounds; ++round) {
     UNFOLD_RETURN_IF_ERROR(run.check());
     for (std::size_t e = 0; e < ne; ++e)
@@ -281,10 +287,9 @@ Result<Angles> intersection_angles(const Chart& chart, const Topology& topo,
     any_cocircular = std::find(out.cocircular.begin(), out.cocircular.end(), 1) != out.cocircular.end();
     const AngleConstraints::Normal normal = constraints.normal_matrix(fixed, any_cocircular ? kRidge : 0.0);
     // [B c; c^T d] lambda = r by the Schur complement of B: two solves with one factorization.
-    SparseSpdSolver solver;
     Eigen::VectorXd y2 = Eigen::VectorXd::Zero(constraints.global);
     if (constraints.global > 0) {
-      if (auto factored = solver.factor(normal.vertex_block); !factored) {
+      if (auto factored = solver.refactor(normal.vertex_block); !factored) {
         if (factored.error().code != Errc::unprocessable) return std::unexpected(factored.error());
         return fail(Errc::unprocessable,
                     "circle_patterns: the angle constraints cannot be met within the bounds (a vertex has "
@@ -434,7 +439,13 @@ Eigen::SparseMatrix<double> hessian(const Radii& p, const std::vector<double>& r
   return lower;
 }
 
-double max_abs(const Eigen::VectorXd& g) { return g.size() ? g.cwiseAbs().maxCoeff() : 0.0; }
+//! The largest angle-sum error over the unknown circles (all but circle 0). Circle 0's error is minus
+//! their sum plus the rounding of sum theta = pi #triangles and of the kite pairs (~1e-10 on 1M
+//! triangles), which no step can remove: waiting for it below tolerance only crawls; it is reported (the
+//! residual) and checked against sqrt(tolerance) at the end.
+double max_abs(const Eigen::VectorXd& g) {
+  return g.size() > 1 ? g.tail(g.size() - 1).cwiseAbs().maxCoeff() : 0.0;
+}
 
 //! Step 2: Newton on the radii (one per circle) from the 3D circumradii, circle 0's radius held. Returns
 //! the iterations.
@@ -478,6 +489,7 @@ Result<int> solve_radii(const Radii& p, std::vector<double>& rho, const CirclePa
     small_steps = 2.0 * t < kSmallStep ? small_steps + 1 : 0;  // stalled: give up rather than crawl
     if (small_steps >= kMaxSmallSteps) break;
   }
+  error = std::max(error, std::abs(state->gradient[0]));
   if (error > std::sqrt(options.tolerance))
     return fail(Errc::unprocessable, "circle_patterns: the radii did not converge (angle-sum error " +
                                          std::to_string(error) + ")");

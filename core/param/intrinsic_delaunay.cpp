@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
-#include <set>
+#include <unordered_set>
 
 namespace unfold::param_detail {
 namespace {
@@ -35,7 +35,9 @@ struct Mesh {
   std::vector<Triangle> tri;
   std::vector<std::array<double, 3>> len;
   std::vector<std::uint32_t> twin;  //!< half-edge 3f+k (edge t[k] -> t[k+1]) -> opposite half-edge, or kNone
-  std::set<std::uint64_t> edges;    //!< undirected vertex pairs, to refuse flips that would duplicate one
+  //! undirected vertex pairs, to refuse flips that would duplicate one; only looked up, never iterated (so
+  //! its order cannot reach the result), and hashed: the ordered set cost ~1 s of a 1M-triangle chart.
+  std::unordered_set<std::uint64_t> edges;
 };
 
 std::uint32_t face_of(std::uint32_t h) { return h / 3; }
@@ -95,6 +97,7 @@ Result<IntrinsicTriangulation> intrinsic_delaunay(std::vector<Triangle> triangle
   const auto nh = static_cast<std::uint32_t>(3 * m.tri.size());
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
   keyed.reserve(nh);
+  m.edges.reserve(nh);
   for (std::uint32_t h = 0; h < nh; ++h) {
     const VertexIndex from = m.tri[face_of(h)][corner_of(h)], to = m.tri[face_of(h)][(corner_of(h) + 1) % 3];
     keyed.emplace_back((std::uint64_t{from} << 32) | to, h);
