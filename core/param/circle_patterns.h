@@ -29,14 +29,17 @@
 //! Guarantees: every angle of the working triangles lies in (0, pi) by construction, so the converged metric
 //! has no degenerate or flipped triangle and its layout is flip-free; interior angle sums are 2pi; a planar
 //! chart maps to itself up to the clamping of nearly cocircular edges (L2 stretch 1 to 1e-6 on a jittered
-//! grid; exact when every kite angle exceeds min_angle). Boundary: cetm's turning angles (so the map is close
+//! grid; exact when every kite angle exceeds min_angle or is cocircular to 1e-4: regular rectangle grids,
+//! cylinder and cone patches, in floats too). Boundary: cetm's turning angles (so the map is close
 //! to cetm's: L2 within 1 % on scan charts), or free. Does not guarantee: a solution when the clamped angles
 //! admit none (unprocessable), global injectivity of the boundary, or flip-free chart triangles where the
 //! intrinsic triangulation differs from the chart's (a chart triangle is then not a union of laid-out ones;
 //! on smooth charts none flipped). Cost: one cetm solve (boundary), the flips, one SPD factorization per
-//! active-set round (1-3) for the angles, then Newton on one radius per triangle (3-15 steps). 1M-triangle
-//! bump: 30-49 s where LSCM takes 7-15 s (3.4-4.3x, loaded 2-core machine); without the cetm boundary 25 s
-//! (flips 1.3 s, angles 7 s, radii 14 s in 3 steps, layout 2 s) against LSCM's 9 s.
+//! active-set round (1-4, one analysis) for the angles, then Newton on one radius per circle (2-15 steps,
+//! one analysis). 1M-triangle bump lattice (DISABLED_MillionTriangleDisc, same load for both): 22.1 s, was
+//! 22.5 s, where LSCM takes 4.9 s; bump_1m.glb (a height field over a regular grid, whole run of the debug
+//! driver): 23.2 s, was 25.6 s (flips 1.5 s, cetm 4.6 s, angles 12 s in 4 rounds, radii 5 s in 2 steps,
+//! layout 0.9 s). The two sparse factorizations dominate; earlier figures (30-49 s) were a loaded machine.
 
 #include "common/result.h"
 #include "common/run_context.h"
