@@ -12,25 +12,34 @@
 //!     refinement. SIMPLIFICATION of the paper's bounded QP: the bounds min_angle <= theta_e, pi - theta_e
 //!     are enforced by clamping the targets and then by an active set that only grows (an edge that leaves
 //!     the bounds is fixed on its bound and the system re-solved); the paper solves the QP with bounds
-//!     exactly. After step 0 only nearly cocircular edges are clamped.
-//!  2. radii: rho = log r per triangle minimizes the paper's convex energy (Im Li2 terms), whose gradient is
-//!     pi minus the triangle's angle sum, the angle at the corner opposite an interior edge being the kite
-//!     half-angle phi(rho_other - rho_own, theta_e) and opposite a boundary edge theta_e itself. Newton with
-//!     a backtracking line search from the circumradii, one radius held fixed (the energy sees differences).
-//!  3. layout: triangle angles from (rho, theta), lengths l_e = 2 r sin(angle opposite), layout_from_lengths
-//!     of the (intrinsic) triangles; the chart's triangles take the UVs of their vertices.
+//!     exactly. After step 0 only nearly cocircular edges reach the upper bound pi - min_angle; such an
+//!     interior edge is not clamped there but set to pi: its two triangles are cocircular and share one
+//!     circle (the paper's merged faces; every quad of a regular grid is such a pair). Clamped instead,
+//!     its kite is degenerate, the radii energy 1/min_angle stiff, and Newton stalled on regular grids.
+//!  2. radii: rho = log r per circle (a triangle, or a cyclic polygon of merged triangles) minimizes the
+//!     paper's convex energy (Im Li2 terms), whose gradient is pi minus the circle's angle sum, the angle at
+//!     the corner opposite an edge between two circles being the kite half-angle
+//!     phi(rho_other - rho_own, theta_e) and opposite a boundary edge theta_e itself. Newton with a
+//!     backtracking line search from the circumradii, one radius held fixed (the energy sees differences),
+//!     the Hessian's pattern analysed once.
+//!  3. layout: triangle angles from (rho, theta) (inside a polygon from the triangle sums, ear by ear),
+//!     lengths l_e = 2 r sin(angle opposite), layout_from_lengths of the (intrinsic) triangles; the chart's
+//!     triangles take the UVs of their vertices.
 //!
 //! Guarantees: every angle of the working triangles lies in (0, pi) by construction, so the converged metric
 //! has no degenerate or flipped triangle and its layout is flip-free; interior angle sums are 2pi; a planar
 //! chart maps to itself up to the clamping of nearly cocircular edges (L2 stretch 1 to 1e-6 on a jittered
-//! grid; exact when every kite angle exceeds min_angle). Boundary: cetm's turning angles (so the map is close
+//! grid; exact when every kite angle exceeds min_angle or is cocircular to 1e-4: regular rectangle grids,
+//! cylinder and cone patches, in floats too). Boundary: cetm's turning angles (so the map is close
 //! to cetm's: L2 within 1 % on scan charts), or free. Does not guarantee: a solution when the clamped angles
 //! admit none (unprocessable), global injectivity of the boundary, or flip-free chart triangles where the
 //! intrinsic triangulation differs from the chart's (a chart triangle is then not a union of laid-out ones;
 //! on smooth charts none flipped). Cost: one cetm solve (boundary), the flips, one SPD factorization per
-//! active-set round (1-3) for the angles, then Newton on one radius per triangle (3-15 steps). 1M-triangle
-//! bump: 30-49 s where LSCM takes 7-15 s (3.4-4.3x, loaded 2-core machine); without the cetm boundary 25 s
-//! (flips 1.3 s, angles 7 s, radii 14 s in 3 steps, layout 2 s) against LSCM's 9 s.
+//! active-set round (1-4, one analysis) for the angles, then Newton on one radius per circle (2-15 steps,
+//! one analysis). 1M-triangle bump lattice (DISABLED_MillionTriangleDisc, same load for both): 22.1 s, was
+//! 22.5 s, where LSCM takes 4.9 s; bump_1m.glb (a height field over a regular grid, whole run of the debug
+//! driver): 23.2 s, was 25.6 s (flips 1.5 s, cetm 4.6 s, angles 12 s in 4 rounds, radii 5 s in 2 steps,
+//! layout 0.9 s). The two sparse factorizations dominate; earlier figures (30-49 s) were a loaded machine.
 
 #include "common/result.h"
 #include "common/run_context.h"
