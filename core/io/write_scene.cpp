@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
 #include <unordered_map>
 
@@ -73,6 +74,21 @@ json bound(const AttributeData& data, bool want_max) {
   return out;
 }
 
+//! Appends the accessor that describes `data` (`count` elements; min/max from its values when asked), on
+//! bufferView `view`, or on none when the values live in a Draco bitstream.
+std::uint64_t push_accessor(Output& out, const AttributeData& data, std::uint32_t count, bool with_bounds,
+                            std::optional<std::uint64_t> view) {
+  json accessor = {{"componentType", data.component_type}, {"count", count}, {"type", data.type}};
+  if (view) accessor["bufferView"] = *view;
+  if (data.normalized) accessor["normalized"] = true;
+  if (with_bounds && data.count > 0) {
+    accessor["min"] = bound(data, false);
+    accessor["max"] = bound(data, true);
+  }
+  out.accessors->push_back(std::move(accessor));
+  return out.accessors->size() - 1;
+}
+
 //! Appends `data` as a new accessor (vertex attribute: elements padded to 4-byte strides).
 std::uint64_t add_accessor(Output& out, const AttributeData& data, bool with_bounds, int target) {
   const std::size_t element = data.element_size();
@@ -87,17 +103,7 @@ std::uint64_t add_accessor(Output& out, const AttributeData& data, bool with_bou
   } else {
     view = add_view(out, data.bytes, target, 0);
   }
-  json accessor = {{"bufferView", view},
-                   {"componentType", data.component_type},
-                   {"count", data.count},
-                   {"type", data.type}};
-  if (data.normalized) accessor["normalized"] = true;
-  if (with_bounds && data.count > 0) {
-    accessor["min"] = bound(data, false);
-    accessor["max"] = bound(data, true);
-  }
-  out.accessors->push_back(std::move(accessor));
-  return out.accessors->size() - 1;
+  return push_accessor(out, data, data.count, with_bounds, view);
 }
 
 AttributeData gather(const AttributeData& data, const std::vector<std::uint32_t>& source) {
@@ -205,14 +211,7 @@ json write_attributes(Output& out, const std::vector<NamedAttribute>& attributes
 
 //! An accessor without a bufferView: its values live in a Draco bitstream (KHR_draco_mesh_compression).
 std::uint64_t add_draco_accessor(Output& out, const AttributeData& data, std::uint32_t count, bool with_bounds) {
-  json accessor = {{"componentType", data.component_type}, {"count", count}, {"type", data.type}};
-  if (data.normalized) accessor["normalized"] = true;
-  if (with_bounds && data.count > 0) {
-    accessor["min"] = bound(data, false);
-    accessor["max"] = bound(data, true);
-  }
-  out.accessors->push_back(std::move(accessor));
-  return out.accessors->size() - 1;
+  return push_accessor(out, data, count, with_bounds, std::nullopt);
 }
 
 //! The primitive's attributes and indices as one Draco bitstream plus accessors that describe its decoding.
