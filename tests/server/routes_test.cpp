@@ -241,7 +241,9 @@ TEST_F(RoutesTest, QueuedAndRunningJobsCancelAndResultsWaitForSuccess) {
   expect_error(client().Get(("/v1/jobs/" + queued + "/result").c_str()), 409, "not_ready");
   expect_error(client().Get(("/v1/jobs/" + running + "/metrics").c_str()), 409, "not_ready");
 
-  // Progress of the running job: segment at 0.5 is (1 + 0.5) / 6 overall; the sub-stage is not shown.
+  // Progress of the running job: segment at 0.5 is (1 + 0.5) / 6 overall; the sub-stage is not shown. The
+  // job is running before its first report lands, so wait for the report (a slow build can see the gap).
+  ASSERT_TRUE(eventually([&] { return status_of(running).value("stage", "") == "segment"; }));
   const json progress = status_of(running);
   EXPECT_EQ(progress.value("stage", ""), "segment");
   EXPECT_NEAR(progress.value("progress", 0.0), 0.25, 1e-9);

@@ -335,6 +335,10 @@ TEST(CirclePatterns, RegularGridsConvergeAndUnrollIsometrically) {
     const char* name;
     TriangleMesh mesh;
     bool developable;
+    //! Isometry tolerance. Float-rounded positions are cocircular only to ~1e-7, so which of their edges the
+    //! intrinsic Delaunay step flips, and the last digits, depend on the compiler's floating-point choices.
+    double tolerance = 1e-6;
+    bool exact_grid = true;  //!< no intrinsic flips expected
   };
   TriangleMesh bump = fixtures::grid_plane(40, 40);  // a smooth height field over a regular grid
   for (Eigen::Vector3d& q : bump.positions)
@@ -347,7 +351,7 @@ TEST(CirclePatterns, RegularGridsConvergeAndUnrollIsometrically) {
     q = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.8 * r).cast<float>().cast<double>();
   }
   const Case cases[] = {{"rectangle grid", fixtures::grid_plane(30, 20, 1.5, 0.7), true},
-                        {"cone patch in floats", cone, true},
+                        {"cone patch in floats", cone, true, 1e-5, false},
                         {"cylinder patch", fixtures::cylinder_patch(40, 12, 1.0, 2.0, 1.0), true},
                         {"alternating diagonals", alternating_grid(24, 18, 1.0, 0.6), true},
                         {"bump over a grid", bump, false}};
@@ -368,9 +372,9 @@ TEST(CirclePatterns, RegularGridsConvergeAndUnrollIsometrically) {
     EXPECT_EQ(count_flipped(chart, uv->uv), 0);
     EXPECT_NEAR(cp, ls, 0.02 * ls);
     if (c.developable) {
-      EXPECT_EQ(intrinsic_flips(chart), 0);
-      EXPECT_LT(edge_length_error(chart, uv->uv, 1.0), 1e-6);
-      EXPECT_NEAR(l2_stretch(chart, uv->uv), 1.0, 1e-6);
+      if (c.exact_grid) EXPECT_EQ(intrinsic_flips(chart), 0);
+      EXPECT_LT(edge_length_error(chart, uv->uv, 1.0), c.tolerance);
+      EXPECT_NEAR(l2_stretch(chart, uv->uv), 1.0, c.tolerance);
     }
   }
 }
