@@ -83,10 +83,15 @@ std::size_t count_flips(const Chart& chart, const std::vector<TriangleFrame>& fr
   return flips;
 }
 
+LocalGlobalLoop hybrid_loop(const HybridOptions& options) {
+  return {"hybrid", options.iterations, options.tolerance, options.preserve_area, {}};
+}
+
 }  // namespace
 
 Result<ChartUv> hybrid_from(const Chart& chart, std::vector<Eigen::Vector2d> start, const HybridOptions& options,
-                            RunContext& run, std::vector<double>* energies) {
+                            RunContext& run, std::vector<double>* energies,
+                            std::vector<std::vector<Eigen::Vector2d>>* iterates) {
   UNFOLD_RETURN_IF_ERROR(check_chart_and_uv(chart, start, "hybrid"));
   if (!(options.rigidity >= 0.0) || !std::isfinite(options.rigidity))
     return fail(Errc::invalid_argument, "hybrid: rigidity must be a finite number >= 0");
@@ -98,9 +103,17 @@ Result<ChartUv> hybrid_from(const Chart& chart, std::vector<Eigen::Vector2d> sta
   const LocalStep local = [&](const std::vector<Eigen::Vector2d>& uv, std::vector<Eigen::Matrix2d>& targets) {
     return local_step(chart, frames, uv, options.rigidity, targets);
   };
-  LocalGlobalLoop loop{"hybrid", options.iterations, options.tolerance, options.preserve_area, {}};
+  LocalGlobalLoop loop = hybrid_loop(options);
   loop.count_flips = [&](const std::vector<Eigen::Vector2d>& uv) { return count_flips(chart, frames, uv); };
-  return local_global(chart, frames, std::move(start), local, loop, run, energies);
+  return local_global(chart, frames, std::move(start), local, loop, run, energies, iterates);
+}
+
+Result<ChartUv> hybrid_prefix(const Chart& chart, const std::vector<Eigen::Vector2d>& start,
+                              const std::vector<double>& energies,
+                              const std::vector<std::vector<Eigen::Vector2d>>& iterates,
+                              const HybridOptions& options) {
+  UNFOLD_RETURN_IF_ERROR(check_chart_and_uv(chart, start, "hybrid"));
+  return local_global_prefix(chart, start, energies, iterates, options.iterations, hybrid_loop(options));
 }
 
 Result<ChartUv> hybrid_start(const Chart& chart, RunContext& run) {

@@ -39,8 +39,17 @@ Result<ChartUv> hybrid(const Chart& chart, const HybridOptions& options, RunCont
 Result<ChartUv> hybrid_start(const Chart& chart, RunContext& run);
 
 //! The iterations alone, from a given start (one UV per chart vertex). When `energies` is set it receives the
-//! area-normalized energy of the start and after each kept iteration (what tests and diagnostics look at).
+//! area-normalized energy of the start and after each kept iteration (what tests and diagnostics look at);
+//! `iterates` the UVs after each kept iteration, before area rescaling (what hybrid_prefix needs).
 Result<ChartUv> hybrid_from(const Chart& chart, std::vector<Eigen::Vector2d> start, const HybridOptions& options,
-                            RunContext& run, std::vector<double>* energies = nullptr);
+                            RunContext& run, std::vector<double>* energies = nullptr,
+                            std::vector<std::vector<Eigen::Vector2d>>* iterates = nullptr);
+
+//! Exactly what hybrid_from(chart, start, options) returns, rebuilt without solving from the `energies` and
+//! `iterates` of a hybrid_from run from the same start with the same options but at least as many iterations.
+Result<ChartUv> hybrid_prefix(const Chart& chart, const std::vector<Eigen::Vector2d>& start,
+                              const std::vector<double>& energies,
+                              const std::vector<std::vector<Eigen::Vector2d>>& iterates,
+                              const HybridOptions& options);
 
 }  // namespace unfold

@@ -1,5 +1,6 @@
 #include "param/target_fit.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -45,6 +46,14 @@ Eigen::SparseMatrix<double> pinned_column(const Chart& chart, const std::vector<
   return column;
 }
 
+//! The end of every local/global result: area rescaling when asked for, and a check for non-finite UVs.
+Result<ChartUv> finish(const Chart& chart, ChartUv out, const LocalGlobalLoop& loop) {
+  if (loop.preserve_area) param_detail::normalize_area(chart, out.uv);
+  for (const Eigen::Vector2d& p : out.uv)
+    if (!p.allFinite()) return fail(Errc::unprocessable, std::string(loop.name) + ": non-finite UVs");
+  return out;
+}
+
 }  // namespace
 
 TargetFit::TargetFit(const Chart& chart, const std::vector<TriangleFrame>& frames)
@@ -77,7 +86,8 @@ Status TargetFit::solve(const std::vector<Eigen::Matrix2d>& targets, std::vector
 
 Result<ChartUv> local_global(const Chart& chart, const std::vector<TriangleFrame>& frames,
                              std::vector<Eigen::Vector2d> start, const LocalStep& local,
-                             const LocalGlobalLoop& loop, RunContext& run, std::vector<double>* energies) {
+                             const LocalGlobalLoop& loop, RunContext& run, std::vector<double>* energies,
+                             std::vector<std::vector<Eigen::Vector2d>>* iterates) {
   const std::string name = loop.name;
   double area = 0.0;
   for (const TriangleFrame& f : frames) area += f.area;
@@ -88,6 +98,7 @@ Result<ChartUv> local_global(const Chart& chart, const std::vector<TriangleFrame
   std::vector<Eigen::Matrix2d> targets(chart.triangles.size());
   double energy = local(out.uv, targets);
   if (energies) energies->assign(1, energy / area);
+  if (iterates) iterates->clear();
 
   TargetFit fit(chart, frames);
   if (loop.iterations > 0 && fit.has_unknowns()) {
@@ -108,14 +119,28 @@ Result<ChartUv> local_global(const Chart& chart, const std::vector<TriangleFrame
       energy = local(out.uv, targets);
       ++out.iterations;
       if (energies) energies->push_back(energy / area);
+      if (iterates) iterates->push_back(out.uv);
       if (!(before - energy > loop.tolerance * before)) break;
     }
   }
   out.residual = energy / area;
-  if (loop.preserve_area) param_detail::normalize_area(chart, out.uv);
-  for (const Eigen::Vector2d& p : out.uv)
-    if (!p.allFinite()) return fail(Errc::unprocessable, name + ": non-finite UVs");
-  return out;
+  return finish(chart, std::move(out), loop);
+}
+
+Result<ChartUv> local_global_prefix(const Chart& chart, const std::vector<Eigen::Vector2d>& start,
+                                    const std::vector<double>& energies,
+                                    const std::vector<std::vector<Eigen::Vector2d>>& iterates, int iterations,
+                                    const LocalGlobalLoop& loop) {
+  // A run stops early (converged, or a flip undone) at the same iteration whatever its limit, so a longer
+  // limit than the run kept gives its last iterate.
+  const std::size_t kept = std::min<std::size_t>(std::max(iterations, 0), iterates.size());
+  if (energies.size() != iterates.size() + 1)
+    return fail(Errc::invalid_argument, std::string(loop.name) + ": one energy per iterate and the start");
+  ChartUv out;
+  out.uv = kept == 0 ? start : iterates[kept - 1];
+  out.iterations = static_cast<int>(kept);
+  out.residual = energies[kept];
+  return finish(chart, std::move(out), loop);
 }
 
 }  // namespace unfold

@@ -57,10 +57,19 @@ struct LocalGlobalLoop {
 };
 
 //! Alternates `local` and TargetFit from `start` (ARAP, the hybrid). ChartUv::residual is the final energy
-//! over the chart's area; `energies` (if given) gets it after the start and after every iteration.
+//! over the chart's area; `energies` (if given) gets it after the start and after every iteration, and
+//! `iterates` (if given) the UVs after every kept iteration, before any area rescaling.
 //! Errors: unprocessable for a chart without area or non-finite UVs, those of TargetFit, cancellation.
 Result<ChartUv> local_global(const Chart& chart, const std::vector<TriangleFrame>& frames,
                              std::vector<Eigen::Vector2d> start, const LocalStep& local,
-                             const LocalGlobalLoop& loop, RunContext& run, std::vector<double>* energies);
+                             const LocalGlobalLoop& loop, RunContext& run, std::vector<double>* energies,
+                             std::vector<std::vector<Eigen::Vector2d>>* iterates = nullptr);
+
+//! What local_global returns when run from `start` for `iterations` iterations, rebuilt from the energies and
+//! iterates of a run at least that long (the same bits, without solving again).
+Result<ChartUv> local_global_prefix(const Chart& chart, const std::vector<Eigen::Vector2d>& start,
+                                    const std::vector<double>& energies,
+                                    const std::vector<std::vector<Eigen::Vector2d>>& iterates, int iterations,
+                                    const LocalGlobalLoop& loop);
 
 }  // namespace unfold

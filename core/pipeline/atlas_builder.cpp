@@ -72,42 +72,51 @@ bool presplit(const Topology& topology, const std::vector<FaceIndex>& faces, con
   return double(boundary) > kRaggedBoundary * std::sqrt(double(faces.size()));
 }
 
-// Unfolds `chart` with `method`. For the hybrid, `start` receives the LSCM start it polished, from which a
-// shorter polish needs no second LSCM solve (the same bits as parameterize: hybrid() is these two calls).
-Result<ChartUv> unfold_chart(const Chart& chart, const MethodOptions& method, RunContext& run,
-                             std::vector<Eigen::Vector2d>& start) {
-  const auto* polish = std::get_if<HybridOptions>(&method);
-  if (!polish) return parameterize(chart, method, run);
-  auto lscm_start = hybrid_start(chart, run);
-  if (!lscm_start) return std::unexpected(lscm_start.error());
-  start = lscm_start->uv;
-  return hybrid_from(chart, std::move(lscm_start->uv), *polish, run);
-}
+// Charts of at most this many vertices times polish iterations keep every iterate of their polish (16 bytes a
+// vertex an iteration, 64 MiB at most) so that a shorter polish is picked without polishing again. Bigger
+// ones (only segmentation `none` makes them) polish again for every try.
+constexpr std::size_t kMaxTracedUvs = std::size_t(1) << 22;
 
-// The hybrid polishes an LSCM start, and a polished chart may fail the gate where its start passes (mostly:
-// its boundary came to overlap itself). Then the chart keeps the longest polish that passes, found by
-// bisection on the iteration count between the start (0 iterations, tried first) and the full polish,
-// rather than being split. Every try polishes `start`, the LSCM start of the full polish. Returns that
-// unfolding and why it fails the gate (nullptr when it passes).
-std::pair<Result<ChartUv>, std::uint64_t*> shorter_polish(const Chart& chart,
-                                                           const std::vector<Eigen::Vector2d>& start,
-                                                           const HybridOptions& polish, double max_stretch,
-                                                           bool judge_distortion, RunContext& run,
-                                                           GateReport& report) {
-  const auto unfold = [&](int iterations) {
-    HybridOptions options = polish;
-    options.iterations = iterations;
-    const MethodOptions method = options;
-    Result<ChartUv> uv = hybrid_from(chart, start, options, run);
-    std::uint64_t* failure = gate_failure(chart, uv, method, max_stretch, judge_distortion, report);
+// The hybrid through the gate. Its LSCM start is judged first, and a start that fails is returned unpolished,
+// to be split: on the corpus the polish rescued 23 of 426 such charts, and polishing the others was a third of
+// the unfold stage's work (two thirds on a 1.4M-triangle scan). A polish that fails where its start passed
+// (mostly: its boundary came to overlap itself) gives way to the longest polish that passes, found by
+// bisection on the iteration count between the start and the full polish. Returns the unfolding and why it
+// fails the gate (nullptr when it passes).
+std::pair<Result<ChartUv>, std::uint64_t*> gated_hybrid(const Chart& chart, const HybridOptions& polish,
+                                                         double max_stretch, bool judge_distortion, RunContext& run,
+                                                         GateReport& report) {
+  const auto judged = [&](Result<ChartUv> uv) {
+    std::uint64_t* failure = gate_failure(chart, uv, polish, max_stretch, judge_distortion, report);
     return std::pair{std::move(uv), failure};
   };
-  auto best = unfold(0);
-  if (best.second) return best;
+  Result<ChartUv> lscm_start = hybrid_start(chart, run);
+  if (!lscm_start) return judged(std::move(lscm_start));
+  const std::vector<Eigen::Vector2d> start = std::move(lscm_start->uv);
+  const auto polished = [&](int iterations, std::vector<double>* energies = nullptr,
+                            std::vector<std::vector<Eigen::Vector2d>>* iterates = nullptr) {
+    HybridOptions options = polish;
+    options.iterations = iterations;
+    return hybrid_from(chart, start, options, run, energies, iterates);
+  };
+  auto best = judged(polished(0));
+  if (best.second || polish.iterations == 0) return best;
+
+  std::vector<double> energies;
+  std::vector<std::vector<Eigen::Vector2d>> iterates;
+  const bool traced = chart.positions.size() * std::size_t(polish.iterations) <= kMaxTracedUvs;
+  auto full = judged(polished(polish.iterations, traced ? &energies : nullptr, traced ? &iterates : nullptr));
+  if (!full.second) return full;
+  if (!full.first) {  // a polish that could not run keeps its start, unless the job is being stopped
+    const Errc code = full.first.error().code;
+    return code == Errc::cancelled || code == Errc::timeout ? std::move(full) : std::move(best);
+  }
   ++report.polish_shortened;
   for (int good = 0, bad = polish.iterations; bad - good > 1;) {
     const int mid = good + (bad - good) / 2;
-    auto tried = unfold(mid);
+    HybridOptions options = polish;
+    options.iterations = mid;
+    auto tried = judged(traced ? hybrid_prefix(chart, start, energies, iterates, options) : polished(mid));
     if (tried.second) {
       bad = mid;
     } else {
@@ -185,21 +194,14 @@ ChartOutcome flatten_one(const Topology& topology, PendingChart pending, const M
     return outcome;
   }
   Chart chart = cut ? make_chart(topology, faces, *cut) : make_chart(topology, faces);
-  std::vector<Eigen::Vector2d> start;
-  Result<ChartUv> uv = unfold_chart(chart, method, run, start);
+  const auto* polish = std::get_if<HybridOptions>(&method);
+  auto [uv, failure] = polish ? gated_hybrid(chart, *polish, max_stretch, !cut && judge_distortion, run, outcome.counts)
+                              : std::pair<Result<ChartUv>, std::uint64_t*>{parameterize(chart, method, run), nullptr};
   if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout)) {
     outcome.error = uv.error();
     return outcome;
   }
-  std::uint64_t* failure = gate_failure(chart, uv, method, max_stretch, !cut && judge_distortion, outcome.counts);
-  if (failure && uv && std::holds_alternative<HybridOptions>(method)) {
-    if (Status ok = run.check(); !ok) {
-      outcome.error = ok.error();
-      return outcome;
-    }
-    std::tie(uv, failure) = shorter_polish(chart, start, std::get<HybridOptions>(method), max_stretch,
-                                           !cut && judge_distortion, run, outcome.counts);
-  }
+  if (!polish) failure = gate_failure(chart, uv, method, max_stretch, !cut && judge_distortion, outcome.counts);
   if (failure == &outcome.counts.split_flipped) {
     if (Status ok = run.check(); !ok) {
       outcome.error = ok.error();

@@ -145,6 +145,35 @@ TEST(Hybrid, IsDeterministic) {
   EXPECT_EQ(a.iterations, b.iterations);
 }
 
+// The gate's shorter polish picks an earlier iterate of the full polish instead of polishing again: it must be
+// bit for bit what a polish with that many iterations returns, for every count up to the full one.
+TEST(Hybrid, PrefixOfAFullPolishIsAShorterPolish) {
+  const Chart chart = to_chart(fixtures::hemisphere(10, 24));
+  const ChartUv start = run_lscm(chart);
+  RunContext run;
+  std::vector<double> energies;
+  std::vector<std::vector<Eigen::Vector2d>> iterates;
+  const HybridOptions full{.iterations = 8};
+  auto polished = hybrid_from(chart, start.uv, full, run, &energies, &iterates);
+  ASSERT_TRUE(polished) << polished.error().message;
+  ASSERT_EQ(iterates.size(), 8u);
+  ASSERT_EQ(energies.size(), 9u);
+  for (int k = 0; k <= 8; ++k) {
+    HybridOptions shorter = full;
+    shorter.iterations = k;
+    auto direct = hybrid_from(chart, start.uv, shorter, run);
+    auto prefix = hybrid_prefix(chart, start.uv, energies, iterates, shorter);
+    ASSERT_TRUE(direct && prefix) << k;
+    EXPECT_EQ(prefix->iterations, direct->iterations) << k;
+    EXPECT_EQ(prefix->residual, direct->residual) << k;
+    ASSERT_EQ(prefix->uv.size(), direct->uv.size());
+    for (std::size_t v = 0; v < direct->uv.size(); ++v) ASSERT_EQ(prefix->uv[v], direct->uv[v]) << k << " " << v;
+  }
+  EXPECT_NE(hybrid_prefix(chart, start.uv, energies, iterates, full)->uv, start.uv);
+  energies.pop_back();  // inconsistent records are refused, not read past their end
+  EXPECT_FALSE(hybrid_prefix(chart, start.uv, energies, iterates, full));
+}
+
 TEST(Hybrid, IsRegisteredByName) {
   auto method = method_from_name("hybrid");
   ASSERT_TRUE(method);
