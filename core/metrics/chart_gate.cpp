@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "metrics/metrics.h"
+#include "metrics/boundary_certificate.h"
 #include "metrics/overlap_search.h"
 #include "metrics/uv_triangle.h"
 
@@ -41,7 +42,7 @@ ChartDistortion chart_distortion(std::span<const Eigen::Vector3d> positions, std
     if (g.degenerate || g.a3 == 0 || g.a3 <= zero3) continue;
     const auto& tri = triangles[t];
     const auto d =
-        metrics_detail::triangle_distortion({positions[tri[0]], positions[tri[1]], positions[tri[2]]},
+        metrics_detail::triangle_stretch({positions[tri[0]], positions[tri[1]], positions[tri[2]]},
                                             {uv[tri[0]], uv[tri[1]], uv[tri[2]]}, g.a3);
     incl_a3 += g.a3;
     incl_a2 += std::abs(g.a2);
@@ -91,11 +92,14 @@ ChartGate check_chart(std::span<const Eigen::Vector3d> positions, std::span<cons
   const bool positive = signed_a2 >= 0;
   for (const auto& g : tris)
     if (!g.degenerate && (g.a2 > 0) != positive) ++gate.flipped;
-  metrics_detail::OverlapSearchOptions search;
-  search.stop_at_first = true;
-  search.max_tests = ~std::uint64_t{0};
-  const auto found = metrics_detail::find_overlapping_pairs(solid, search, nullptr);
-  gate.self_overlap = found && found->pairs > 0;
+  // A flip-free chart whose boundary proves it injective needs no pair search (about 10x faster on big charts).
+  if (gate.flipped > 0 || gate.degenerate > 0 || !metrics_detail::boundary_proves_no_overlap(triangles, uv, positive)) {
+    metrics_detail::OverlapSearchOptions search;
+    search.stop_at_first = true;
+    search.max_tests = ~std::uint64_t{0};
+    const auto found = metrics_detail::find_overlapping_pairs(solid, search, nullptr);
+    gate.self_overlap = found && found->pairs > 0;
+  }
   const ChartDistortion distortion = chart_distortion(positions, triangles, uv, tris, sum_a3);
   gate.stretch_l2 = distortion.stretch_l2;
   gate.qc_mean = distortion.qc_mean;

@@ -58,7 +58,7 @@ double area_3d(const Corners3d& p) {
   return std::isfinite(a) ? a : 0.0;
 }
 
-TriangleDistortion triangle_distortion(const Corners3d& q, const UvCorners& uv, double a3) {
+TriangleDistortion triangle_stretch(const Corners3d& q, const UvCorners& uv, double a3) {
   const double s1 = uv[0].x(), t1 = uv[0].y(), s2 = uv[1].x(), t2 = uv[1].y(), s3 = uv[2].x(), t3 = uv[2].y();
   const double twice_a2 = (s2 - s1) * (t3 - t1) - (s3 - s1) * (t2 - t1);
   const double inv = 1.0 / twice_a2;
@@ -71,6 +71,11 @@ TriangleDistortion triangle_distortion(const Corners3d& q, const UvCorners& uv, 
   const double ratio = a3 / std::abs(0.5 * twice_a2);
   d.small = d.big > 0 ? ratio * ratio / d.big : 0.0;
   d.qc = d.small > 0 ? std::sqrt(d.big / d.small) : INFINITY;
+  return d;
+}
+
+TriangleDistortion triangle_distortion(const Corners3d& q, const UvCorners& uv, double a3) {
+  TriangleDistortion d = triangle_stretch(q, uv, a3);
   const double a0 = angle_3d(q[1] - q[0], q[2] - q[0]);
   const double a1 = angle_3d(q[0] - q[1], q[2] - q[1]);
   const double b0 = angle_2d(uv[1] - uv[0], uv[2] - uv[0]);

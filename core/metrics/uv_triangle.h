@@ -32,6 +32,9 @@ struct TriangleDistortion {
 //! Precondition: the UV triangle has nonzero area and a3 > 0.
 TriangleDistortion triangle_distortion(const Corners3d& p, const UvCorners& uv, double a3);
 
+//! triangle_distortion without the angle error (its atan2s): the same big, small and qc, for the chart gate.
+TriangleDistortion triangle_stretch(const Corners3d& p, const UvCorners& uv, double a3);
+
 //! uvjudge's exact overlap test: separating axes (x, y, the six edge normals), the pair overlaps only when
 //! every axis overlaps by more than rel × (largest |coordinate| of the two triangles). Both non-degenerate.
 bool uv_triangles_overlap(const UvCorners& a, const UvCorners& b, double rel = kOverlapRel);

@@ -1,0 +1,131 @@
+#include "metrics/boundary_certificate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace unfold::metrics_detail {
+namespace {
+
+//! Relative allowance of the orientation sign: far above the rounding of two products, far below geometry.
+constexpr double kOrientEps = 1e-12;
+
+//! +1 or -1 when r is certainly left or right of p -> q, 0 when too close to the line to tell.
+int orientation(const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r) {
+  const double ax = q.x() - p.x(), ay = q.y() - p.y(), bx = r.x() - p.x(), by = r.y() - p.y();
+  const double det = ax * by - ay * bx, bound = kOrientEps * (std::abs(ax * by) + std::abs(ay * bx));
+  return det > bound ? 1 : det < -bound ? -1 : 0;
+}
+
+struct Segment {
+  VertexIndex from = 0, to = 0;
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+};
+
+//! The boundary edges (used by one triangle), in the triangles' direction, with next[v] the boundary edge
+//! leaving v. False when an edge has more than two uses or two in one direction, or a vertex two boundary
+//! edges leaving it: the winding argument needs a manifold boundary.
+bool boundary_edges(std::span<const Triangle> triangles, std::size_t vertices, std::vector<Segment>& out,
+                    std::vector<VertexIndex>& next) {
+  struct Use {
+    VertexIndex from, to;
+  };
+  std::vector<std::uint32_t> start(vertices + 1, 0);
+  for (const Triangle& t : triangles)
+    for (int k = 0; k < 3; ++k) ++start[std::min(t[k], t[(k + 1) % 3]) + 1];
+  for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+  std::vector<Use> uses(start.back());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (const Triangle& t : triangles)
+    for (int k = 0; k < 3; ++k) uses[fill[std::min(t[k], t[(k + 1) % 3])]++] = {t[k], t[(k + 1) % 3]};
+  next.assign(vertices, kNone);
+  for (std::size_t v = 0; v < vertices; ++v) {
+    const auto other = [v](const Use& u) { return u.from == v ? u.to : u.from; };
+    const auto first = uses.begin() + start[v], last = uses.begin() + start[v + 1];
+    std::sort(first, last, [&](const Use& a, const Use& b) {
+      return other(a) < other(b) || (other(a) == other(b) && a.from < b.from);
+    });
+    for (auto i = first; i != last;) {
+      int forward = 0, backward = 0;  // the uses of the undirected edge (v, other(*i))
+      auto j = i;
+      for (; j != last && other(*j) == other(*i); ++j) (j->from == v ? forward : backward) += 1;
+      if (forward > 1 || backward > 1) return false;
+      if (forward + backward == 1) {
+        if (next[i->from] != kNone) return false;  // two boundary edges leave one vertex
+        next[i->from] = i->to;
+        out.push_back({i->from, i->to, 0, 0, 0, 0});
+      }
+      i = j;
+    }
+  }
+  return !out.empty();
+}
+
+//! True when the boundary loops (next) are each wound the triangles' way at most once: exactly one loop
+//! with the triangles' orientation, every other one against it, none of near-zero area.
+bool one_outer_loop(std::span<const Eigen::Vector2d> uv, const std::vector<VertexIndex>& next, bool positive) {
+  std::vector<char> seen(next.size(), 0);
+  int outer = 0;
+  for (VertexIndex s = 0; s < next.size(); ++s) {
+    if (next[s] == kNone || seen[s]) continue;
+    double twice_area = 0, scale = 0;
+    for (VertexIndex v = s; !seen[v]; v = next[v]) {
+      if (next[v] == kNone) return false;  // an open chain: cannot happen with in = out, but be safe
+      seen[v] = 1;
+      const Eigen::Vector2d &a = uv[v], &b = uv[next[v]];
+      twice_area += a.x() * b.y() - a.y() * b.x();
+      scale += std::abs(a.x() * b.y()) + std::abs(a.y() * b.x());
+    }
+    if (!(std::abs(twice_area) > kOrientEps * scale)) return false;
+    outer += (twice_area > 0) == positive;
+  }
+  return outer == 1;
+}
+
+//! Whether two boundary segments certainly share no point (for consecutive ones: certainly do not fold back
+//! onto each other at their common vertex).
+bool certainly_apart(std::span<const Eigen::Vector2d> uv, const Segment& s, const Segment& t) {
+  const bool s_then_t = s.to == t.from, t_then_s = t.to == s.from;
+  if (s_then_t && t_then_s) return false;  // a loop of two edges
+  if (s_then_t || t_then_s) {
+    const VertexIndex v = s_then_t ? s.to : s.from, a = s_then_t ? s.from : s.to, b = s_then_t ? t.to : t.from;
+    return orientation(uv[v], uv[a], uv[b]) != 0 || (uv[a] - uv[v]).dot(uv[b] - uv[v]) < 0;
+  }
+  const int d1 = orientation(uv[t.from], uv[t.to], uv[s.from]), d2 = orientation(uv[t.from], uv[t.to], uv[s.to]);
+  if (d1 != 0 && d1 == d2) return true;
+  const int d3 = orientation(uv[s.from], uv[s.to], uv[t.from]), d4 = orientation(uv[s.from], uv[s.to], uv[t.to]);
+  return d3 != 0 && d3 == d4;
+}
+
+//! Sweeps the segments by x: every pair whose closed bounding boxes meet must be certainly apart.
+bool boundary_is_simple(std::span<const Eigen::Vector2d> uv, std::vector<Segment>& segments) {
+  for (Segment& s : segments) {
+    const Eigen::Vector2d &a = uv[s.from], &b = uv[s.to];
+    s.x0 = std::min(a.x(), b.x()), s.x1 = std::max(a.x(), b.x());
+    s.y0 = std::min(a.y(), b.y()), s.y1 = std::max(a.y(), b.y());
+  }
+  std::sort(segments.begin(), segments.end(), [](const Segment& a, const Segment& b) {
+    return a.x0 < b.x0 || (a.x0 == b.x0 && a.from < b.from);
+  });
+  std::vector<const Segment*> active;
+  for (const Segment& s : segments) {
+    std::erase_if(active, [&](const Segment* a) { return a->x1 < s.x0; });
+    for (const Segment* a : active)
+      if (a->y0 <= s.y1 && s.y0 <= a->y1 && !certainly_apart(uv, *a, s)) return false;
+    active.push_back(&s);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool boundary_proves_no_overlap(std::span<const Triangle> triangles, std::span<const Eigen::Vector2d> uv,
+                                bool positive) {
+  std::vector<Segment> segments;
+  std::vector<VertexIndex> next;
+  return boundary_edges(triangles, uv.size(), segments, next) && one_outer_loop(uv, next, positive) &&
+         boundary_is_simple(uv, segments);
+}
+
+}  // namespace unfold::metrics_detail
