@@ -75,6 +75,19 @@ void fill_wound(const std::vector<Eigen::Vector2d>& q, const std::vector<std::ar
   }
 }
 
+//! Sorts directed edge uses (lo << 32 | hi, direction) by edge: bucketed on lo, then a small sort per bucket,
+//! which orders them as one full sort would (the directions within an edge are only summed) in linear time.
+void sort_by_edge(std::vector<std::pair<std::uint64_t, int>>& uses, std::size_t vertices) {
+  std::vector<std::uint32_t> start(vertices + 1, 0);
+  for (const auto& u : uses) ++start[(u.first >> 32) + 1];
+  for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
+  std::vector<std::pair<std::uint64_t, int>> sorted(uses.size());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (const auto& u : uses) sorted[fill[u.first >> 32]++] = u;
+  for (std::size_t v = 0; v < vertices; ++v) std::sort(sorted.begin() + start[v], sorted.begin() + start[v + 1]);
+  uses = std::move(sorted);
+}
+
 }  // namespace
 
 ChartOutline outline_of(const std::vector<Eigen::Vector2d>& points,
@@ -97,7 +110,7 @@ ChartOutline outline_of(const std::vector<Eigen::Vector2d>& points,
     }
   }
   if (turns == 0) return out;
-  std::sort(directed.begin(), directed.end());
+  sort_by_edge(directed, points.size());
   std::vector<std::uint32_t> local(points.size(), UINT32_MAX);
   auto local_of = [&](std::uint32_t v) {
     if (local[v] == UINT32_MAX) local[v] = static_cast<std::uint32_t>(out.points.size()), out.points.push_back(points[v]);

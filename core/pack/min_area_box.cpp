@@ -28,9 +28,37 @@ double lay_flat(const std::vector<Eigen::Vector2d>& hull, double angle) {
   return e.y() > e.x() ? angle + std::numbers::pi / 2 : angle;
 }
 
+//! Whether p is certainly strictly left of o -> a (beyond the rounding of the cross product).
+bool certainly_left(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& p) {
+  const double ax = a.x() - o.x(), ay = a.y() - o.y(), px = p.x() - o.x(), py = p.y() - o.y();
+  return ax * py - ay * px > 1e-12 * (std::abs(ax * py) + std::abs(ay * px));
+}
+
+//! Drops the points certainly inside the polygon of the eight extreme points (along x, y and the diagonals),
+//! which cannot be hull vertices (Akl and Toussaint 1978): on a chart's vertices most of them, so that the
+//! sort of the monotone chain sees a fraction of the points. The hull is the same.
+void drop_inner_points(std::vector<Eigen::Vector2d>& points) {
+  constexpr double kDirections[8][2] = {{-1, 0}, {-1, -1}, {0, -1}, {1, -1}, {1, 0}, {1, 1}, {0, 1}, {-1, 1}};
+  std::vector<Eigen::Vector2d> corners;  // counter-clockwise: support points of directions turning that way
+  for (const auto& d : kDirections) {
+    const auto best = std::max_element(points.begin(), points.end(), [&](const auto& a, const auto& b) {
+      return d[0] * a.x() + d[1] * a.y() < d[0] * b.x() + d[1] * b.y();
+    });
+    if (corners.empty() || *best != corners.back()) corners.push_back(*best);
+  }
+  while (corners.size() > 1 && corners.back() == corners.front()) corners.pop_back();
+  if (corners.size() < 3) return;
+  std::erase_if(points, [&](const Eigen::Vector2d& p) {
+    for (std::size_t i = 0; i < corners.size(); ++i)
+      if (!certainly_left(corners[i], corners[(i + 1) % corners.size()], p)) return false;
+    return true;
+  });
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points) {
+  if (points.size() > 64) drop_inner_points(points);
   std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
   });

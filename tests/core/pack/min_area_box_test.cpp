@@ -1,6 +1,7 @@
 // Convex hull and minimum-area rectangle against a brute-force sweep over rotations.
 #include "pack/min_area_box.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -40,6 +41,28 @@ TEST(ConvexHull, SquareWithInteriorAndCollinearPoints) {
     area += a.x() * b.y() - a.y() * b.x();
   }
   EXPECT_DOUBLE_EQ(0.5 * area, 1.0);  // counter-clockwise
+}
+
+// Many points (past the size where inner points are dropped before the sort): the hull must hold every point,
+// turn strictly left at every vertex and use input points only, which makes it the convex hull.
+TEST(ConvexHull, ManyPointsGiveTheHullOfAll) {
+  for (const int n : {65, 500, 20000}) {
+    std::vector<Eigen::Vector2d> pts;
+    for (int i = 0; i < n; ++i) {  // a disc of jittered points plus a ring of exact ones on a square
+      const double a = std::numbers::pi * hash_unit(2 * i), r = std::sqrt(std::abs(hash_unit(2 * i + 1)));
+      pts.emplace_back(r * std::cos(a), r * std::sin(a));
+      if (i % 50 == 0) pts.emplace_back(i % 100 == 0 ? 1.0 : -1.0, 0.02 * (i % 97) - 0.97);
+    }
+    const auto hull = convex_hull(pts);
+    ASSERT_GE(hull.size(), 3u) << n;
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const Eigen::Vector2d &a = hull[i], &b = hull[(i + 1) % hull.size()], &c = hull[(i + 2) % hull.size()];
+      const Eigen::Vector2d e = b - a;
+      EXPECT_GT(e.x() * (c - b).y() - e.y() * (c - b).x(), 0.0) << n << " vertex " << i;
+      EXPECT_NE(std::find(pts.begin(), pts.end(), a), pts.end());
+      for (const auto& p : pts) ASSERT_GE(e.x() * (p - a).y() - e.y() * (p - a).x(), -1e-12) << n;
+    }
+  }
 }
 
 TEST(MinAreaBox, RotatedRectangleIsTurnedBack) {
