@@ -7,7 +7,7 @@ RUN bash scripts/install-deps.sh && bash scripts/build.sh -DUNFOLD_BUILD_TESTS=O
 FROM debian:bookworm-slim
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libcpp-httplib0.11 libdraco7 libtinygltf2d libcholmod3 libopenblas0-serial libssl3 zlib1g libbrotli1 libhiredis0.14 curl ca-certificates \
+      libcpp-httplib0.11 libdraco7 libtinygltf2d libcholmod3 libopenblas0-pthread libssl3 zlib1g libbrotli1 libhiredis0.14 curl ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --create-home --home-dir /var/lib/unfold unfold
 COPY --from=build /src/build/server/unfold-server /src/build/client/unfold /usr/local/bin/

@@ -10,8 +10,9 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenmesh-dev libgtest-dev
   # --redis: the hiredis client library, and redis-server for the replica tests (never enabled as a service).
   libhiredis-dev redis-server
-  # An optimised BLAS for CHOLMOD's supernodal kernels (the reference BLAS is ~1.5x slower on big charts).
-  libopenblas0-serial
+  # An optimised BLAS for CHOLMOD's supernodal kernels (the reference BLAS is ~1.5x slower on big charts), in
+  # its threaded build: that one may be called from several threads at once (core/param/sparse_solver.cpp).
+  libopenblas0-pthread
 )
 # `install-deps.sh fuzz` adds what scripts/fuzz.sh needs: clang-16 with libFuzzer and the ASan/UBSan runtimes
 # (Debian's clang-14 cannot compile our <expected>), and libomp-14-dev only for an omp.h clang accepts (the code
