@@ -62,25 +62,74 @@ bool boundary_edges(std::span<const Triangle> triangles, std::size_t vertices, s
   return !out.empty();
 }
 
-//! True when the boundary loops (next) are each wound the triangles' way at most once: exactly one loop
-//! with the triangles' orientation, every other one against it, none of near-zero area.
-bool one_outer_loop(std::span<const Eigen::Vector2d> uv, const std::vector<VertexIndex>& next, bool positive) {
+//! A boundary loop: its vertices in order and its bounding box.
+struct Loop {
+  std::vector<VertexIndex> vertices;
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  bool outer = false;  //!< wound the triangles' way (a chart's outline; the others are holes)
+};
+
+//! The loops of `next`; false when one has near-zero area (its orientation is not certain).
+bool boundary_loops(std::span<const Eigen::Vector2d> uv, const std::vector<VertexIndex>& next, bool positive,
+                    std::vector<Loop>& loops) {
   std::vector<char> seen(next.size(), 0);
-  int outer = 0;
   for (VertexIndex s = 0; s < next.size(); ++s) {
     if (next[s] == kNone || seen[s]) continue;
+    Loop loop;
     double twice_area = 0, scale = 0;
     for (VertexIndex v = s; !seen[v]; v = next[v]) {
       if (next[v] == kNone) return false;  // an open chain: cannot happen with in = out, but be safe
       seen[v] = 1;
+      loop.vertices.push_back(v);
       const Eigen::Vector2d &a = uv[v], &b = uv[next[v]];
       twice_area += a.x() * b.y() - a.y() * b.x();
       scale += std::abs(a.x() * b.y()) + std::abs(a.y() * b.x());
+      loop.x0 = std::min(loop.x0, a.x()), loop.x1 = std::max(loop.x1, a.x());
+      loop.y0 = std::min(loop.y0, a.y()), loop.y1 = std::max(loop.y1, a.y());
     }
     if (!(std::abs(twice_area) > kOrientEps * scale)) return false;
-    outer += (twice_area > 0) == positive;
+    loop.outer = (twice_area > 0) == positive;
+    loops.push_back(std::move(loop));
   }
-  return outer == 1;
+  return true;
+}
+
+//! Adds the winding number of `loop` around p to `winding`; false when p is too close to an edge to tell.
+bool add_winding(std::span<const Eigen::Vector2d> uv, const Loop& loop, const Eigen::Vector2d& p, int& winding) {
+  for (std::size_t i = 0; i < loop.vertices.size(); ++i) {
+    const Eigen::Vector2d &a = uv[loop.vertices[i]], &b = uv[loop.vertices[(i + 1) % loop.vertices.size()]];
+    const bool up = a.y() <= p.y() && p.y() < b.y(), down = b.y() <= p.y() && p.y() < a.y();
+    if (!up && !down) continue;
+    const int side = orientation(a, b, p);
+    if (side == 0) return false;
+    if (up && side > 0) ++winding;
+    if (down && side < 0) --winding;
+  }
+  return true;
+}
+
+//! Past this many loops the nesting check (pairs of loops by bounding box) is left to the exact search.
+constexpr std::size_t kMaxLoops = 1 << 14;
+
+//! With simple, disjoint loops the triangles covering a point number the loops' winding around it, which is
+//! largest just inside an outline. True when every outline lies where the other loops wind 0 times (outside
+//! every other chart, or in a hole of one), so that no point is covered twice.
+bool outlines_uncovered(std::span<const Eigen::Vector2d> uv, const std::vector<Loop>& loops) {
+  if (loops.size() > kMaxLoops) return false;
+  bool any = false;
+  for (std::size_t l = 0; l < loops.size(); ++l) {
+    if (!loops[l].outer) continue;
+    any = true;
+    const Eigen::Vector2d& p = uv[loops[l].vertices.front()];
+    int winding = 0;
+    for (std::size_t m = 0; m < loops.size(); ++m) {
+      const Loop& other = loops[m];
+      if (m == l || p.x() < other.x0 || p.x() > other.x1 || p.y() < other.y0 || p.y() > other.y1) continue;
+      if (!add_winding(uv, other, p, winding)) return false;
+    }
+    if (winding != 0) return false;
+  }
+  return any;
 }
 
 //! Whether two boundary segments certainly share no point (for consecutive ones: certainly do not fold back
@@ -124,8 +173,9 @@ bool boundary_proves_no_overlap(std::span<const Triangle> triangles, std::span<c
                                 bool positive) {
   std::vector<Segment> segments;
   std::vector<VertexIndex> next;
-  return boundary_edges(triangles, uv.size(), segments, next) && one_outer_loop(uv, next, positive) &&
-         boundary_is_simple(uv, segments);
+  std::vector<Loop> loops;
+  return boundary_edges(triangles, uv.size(), segments, next) && boundary_loops(uv, next, positive, loops) &&
+         boundary_is_simple(uv, segments) && outlines_uncovered(uv, loops);
 }
 
 }  // namespace unfold::metrics_detail

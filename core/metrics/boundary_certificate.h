@@ -1,11 +1,13 @@
 #pragma once
-//! A proof, from the boundary alone, that a chart's UV map has no overlapping triangles. With every triangle
-//! of one orientation, the number of triangles covering a UV point is the winding number of the boundary's
-//! image around it (degree theory). When the boundary loops are simple, disjoint, and only one of them winds
-//! the triangles' way, that number is at most 1 everywhere: no two triangles overlap. Checking the boundary
-//! costs its O(sqrt n) edges, not the O(n) triangle pairs of the exact search, which it spares in the common
-//! case; whenever a check is not certain (a crossing, a near-touch, a non-manifold edge or vertex) it says so
-//! and the caller runs the exact search, so the answer never changes.
+//! A proof, from the boundary alone, that no two triangles of a UV layout overlap. With every triangle of one
+//! orientation, the number of triangles covering a UV point is the winding number of the boundary's image
+//! around it (degree theory). When the boundary loops are simple and disjoint, that number is largest just
+//! inside a chart's outline (a loop wound the triangles' way), and it is 1 there when the other loops wind 0
+//! times around the outline (it lies outside every other chart, or in a hole of one): then no point is
+//! covered twice. Checking the boundary costs its O(sqrt n) edges per chart, not the O(n) triangle pairs of the
+//! exact search, which it spares in the common case; whenever a check is not certain (a crossing, a near-touch,
+//! a non-manifold edge or vertex) it says so and the caller runs the exact search, so the answer never
+//! changes.
 
 #include <Eigen/Core>
 #include <span>
@@ -14,8 +16,9 @@
 
 namespace unfold::metrics_detail {
 
-//! True only when the boundary proves that no two of `triangles` overlap in `uv`. Preconditions: every
-//! triangle has non-zero UV area and the same orientation (`positive`: counter-clockwise), indices in range.
+//! True only when the boundary proves that no two of `triangles` overlap in `uv` (one chart or many: vertices
+//! shared by index make the charts). Preconditions: every triangle has non-zero UV area and the same
+//! orientation (`positive`: counter-clockwise), indices in range.
 bool boundary_proves_no_overlap(std::span<const Triangle> triangles, std::span<const Eigen::Vector2d> uv,
                                 bool positive);
 

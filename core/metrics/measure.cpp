@@ -12,6 +12,7 @@
 #include <tuple>
 #include <vector>
 
+#include "metrics/boundary_certificate.h"
 #include "metrics/bucket_sort.h"
 #include "metrics/metrics.h"
 #include "metrics/overlap_search.h"
@@ -337,11 +338,45 @@ void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics&
   });
 }
 
+//! Whether the boundary of the searched triangles proves them free of overlaps (boundary_certificate.h): all
+//! of one orientation, corners sharing a vertex where they share its index and exactly its UV. Reads only
+//! the layout and the flags, so it runs beside the welding of the other figures; a layout it cannot vouch
+//! for (say, vertices split at the same UV) goes to the exact search.
+bool boundary_proves_no_overlap(const UvLayout& layout, const std::vector<std::uint8_t>& flags) {
+  std::vector<std::uint32_t> first_id(layout.positions.size(), kNone), next_id;  // per vertex: its UV ids
+  std::vector<Eigen::Vector2d> uv;
+  std::vector<Triangle> triangles;
+  int orientation = 0;
+  for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
+    if (!(flags[t] & kHasUv) || (flags[t] & kDegenerateUv)) continue;
+    const int sign = metrics_detail::signed_uv_area(corners_uv(layout, t)) > 0 ? 1 : -1;
+    if (orientation != 0 && sign != orientation) return false;
+    orientation = sign;
+    Triangle tri;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2d& c = layout.corner_uv[3 * t + k];
+      std::uint32_t id = first_id[layout.triangles[t][k]];
+      while (id != kNone && uv[id] != c) id = next_id[id];
+      if (id == kNone) {
+        id = static_cast<std::uint32_t>(uv.size());
+        uv.push_back(c);
+        next_id.push_back(first_id[layout.triangles[t][k]]);
+        first_id[layout.triangles[t][k]] = id;
+      }
+      tri[k] = id;
+    }
+    triangles.push_back(tri);
+  }
+  return orientation != 0 && metrics_detail::boundary_proves_no_overlap(triangles, uv, orientation > 0);
+}
+
 //! Reads only the layout and the triangles' flags, so it can run beside the other figures.
 Result<metrics_detail::OverlapSearchResult> count_overlaps(const UvLayout& layout,
                                                            const std::vector<std::uint8_t>& flags,
                                                            const MetricsOptions& options,
                                                            const RunContext& run) {
+  if (boundary_proves_no_overlap(layout, flags)) return metrics_detail::OverlapSearchResult{};
+  UNFOLD_RETURN_IF_ERROR(run.check());
   std::vector<UvCorners> tris;
   for (std::size_t t = 0; t < layout.triangles.size(); ++t)
     if ((flags[t] & kHasUv) && !(flags[t] & kDegenerateUv)) tris.push_back(corners_uv(layout, t));

@@ -83,6 +83,32 @@ TEST(BoundaryCertificate, VouchesForAnAnnulusButNotForAStripPastOneTurn) {
   EXPECT_TRUE(boundary_proves_no_overlap(ring.triangles, ring.uv, true));
 }
 
+// Several charts in one layout: side by side, or one in another's hole, nothing is covered twice.
+TEST(BoundaryCertificate, VouchesForChartsApartAndForAChartInAHole) {
+  FlatChart ring = grid(48, 2, [](double s, double t) {  // radii 2 down to 1, a hole of radius 1
+    const double angle = 2 * std::numbers::pi * s;
+    return Eigen::Vector2d((2 - t) * std::cos(angle), (2 - t) * std::sin(angle));
+  });
+  for (Triangle& t : ring.triangles)
+    for (VertexIndex& v : t)
+      if (v % 49 == 48) v -= 48;
+  const auto add = [](FlatChart& to, const FlatChart& chart, Eigen::Vector2d shift) {
+    const auto base = static_cast<VertexIndex>(to.uv.size());
+    for (const auto& p : chart.uv) to.uv.push_back(p + shift);
+    for (Triangle t : chart.triangles) to.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  };
+  const FlatChart square = grid(4, 4, [](double s, double t) { return Eigen::Vector2d(s - 0.5, t - 0.5); });
+  FlatChart apart = ring, in_hole = ring, on_ring = ring;
+  add(apart, square, {5, 0});
+  add(in_hole, square, {0, 0});
+  add(on_ring, square, {1.5, 0});  // on the ring itself: it crosses the ring's outline and hole
+  EXPECT_TRUE(boundary_proves_no_overlap(apart.triangles, apart.uv, true));
+  EXPECT_TRUE(boundary_proves_no_overlap(in_hole.triangles, in_hole.uv, true));
+  EXPECT_EQ(overlapping_pairs(in_hole), 0u);
+  EXPECT_FALSE(boundary_proves_no_overlap(on_ring.triangles, on_ring.uv, true));
+  EXPECT_GT(overlapping_pairs(on_ring), 0u);
+}
+
 TEST(BoundaryCertificate, NeverVouchesForAChartInsideAnother) {
   // Two separate triangles, the small one inside the big one: no boundary crossing, but two outer loops.
   FlatChart c;
