@@ -98,7 +98,7 @@ Options:
   -h, --help           this text
 
 Job options (the same names and ranges as the HTTP API, see proto/schemas/options.schema.json):
-  --method NAME        flattening method: hybrid (default), lscm, scp, arap, slim, bff, abf, cetm, circle_patterns
+  --method NAME        flattening method: bff (default), hybrid, lscm, scp, arap, slim, abf, cetm, circle_patterns
                        (free boundary), tutte, floater, harmonic (boundary fixed to a convex shape; tutte and
                        floater never flip)
   --boundary SHAPE     circle (default) or square: the fixed boundary of tutte, floater and harmonic;

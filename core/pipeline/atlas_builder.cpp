@@ -127,11 +127,13 @@ std::pair<Result<ChartUv>, std::uint64_t*> gated_hybrid(const Chart& chart, cons
   return best;
 }
 
-// The fallback chain's flip-free step: when LSCM flipped a chart, SLIM (locally injective by construction) may
-// unfold it whole instead of splitting it. Returns the SLIM unfolding when it passes the gate.
+// The fallback chain's flip-free step: when a conformal method (bff, lscm, the hybrid) flipped a chart, SLIM
+// (locally injective by construction) may unfold it whole instead of splitting it. Returns the SLIM unfolding
+// when it passes the gate.
 std::optional<ChartUv> slim_fallback(const Chart& chart, const MethodOptions& method, RunContext& run,
                                      GateReport& report) {
-  if (!std::holds_alternative<LscmOptions>(method) && !std::holds_alternative<HybridOptions>(method))
+  if (!std::holds_alternative<BffOptions>(method) && !std::holds_alternative<LscmOptions>(method) &&
+      !std::holds_alternative<HybridOptions>(method))
     return std::nullopt;
   const MethodOptions slim_method = SlimOptions{};
   Result<ChartUv> uv = parameterize(chart, slim_method, run);
@@ -163,6 +165,7 @@ void add_counts(GateReport& to, const GateReport& from) {
   to.split_failed += from.split_failed;
   to.presplit_ragged += from.presplit_ragged;
   to.fallback_slim += from.fallback_slim;
+  to.fallback_lscm += from.fallback_lscm;
   to.polish_shortened += from.polish_shortened;
 }
 
@@ -200,6 +203,14 @@ ChartOutcome flatten_one(const Topology& topology, PendingChart pending, const M
   if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout)) {
     outcome.error = uv.error();
     return outcome;
+  }
+  if (!uv && !polish && !std::holds_alternative<LscmOptions>(method)) {
+    // The chain's first step: a method that cannot unfold the chart at all (bff on a needle triangle whose
+    // boundary tangents are parallel) gives way to LSCM, which lays out any chart, a single triangle too.
+    if (Result<ChartUv> lscm_uv = parameterize(chart, LscmOptions{}, run)) {
+      uv = std::move(lscm_uv);
+      ++outcome.counts.fallback_lscm;
+    }
   }
   if (!polish) failure = gate_failure(chart, uv, method, max_stretch, !cut && judge_distortion, outcome.counts);
   if (failure == &outcome.counts.split_flipped) {

@@ -35,7 +35,7 @@ enum class AtlasScope {
 };
 
 struct JobOptions {
-  MethodOptions method = HybridOptions{};  //!< "method": how charts are flattened
+  MethodOptions method = BffOptions{};  //!< "method": how charts are flattened
   SegmentOptions segment;                //!< "segmentation", "hard_angle", "max_charts"
   SeamKinds seams;                       //!< "seams": input seams that always become chart boundaries
   GateOptions gate;                      //!< "max_stretch", "max_chart_aspect", "merge_charts"

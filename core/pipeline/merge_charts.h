@@ -16,7 +16,7 @@
 namespace unfold {
 
 struct MergeOptions {
-  MethodOptions method = HybridOptions{};  //!< unfolds merged charts: the job's method, as the gate uses it
+  MethodOptions method = BffOptions{};  //!< unfolds merged charts: the job's method, as the gate uses it
   double max_stretch = 1.25;   //!< the gate's L2 stretch bound (GateOptions::max_stretch)
   double max_qc = 1.2;         //!< the gate's bound on the mean quasi-conformal ratio
   double hard_angle = 89.0;    //!< edges with a larger dihedral angle (degrees) stay seams (SegmentOptions)

@@ -1,4 +1,5 @@
-// The fallback chain of the quality gate: LSCM, then SLIM on charts LSCM flipped, then splitting.
+// The fallback chain of the quality gate: the method, LSCM where the method cannot unfold a chart at all, SLIM
+// on charts a conformal method flipped, then splitting.
 #include <gtest/gtest.h>
 
 #include "pipeline/pipeline.h"
@@ -7,10 +8,12 @@
 namespace unfold {
 namespace {
 
-nlohmann::json run_metrics(const std::string& rel) {
+nlohmann::json run_metrics(const std::string& rel, const MethodOptions& method) {
   auto bytes = corpus::read(rel);
   RunContext run;
-  JobRequest request{bytes, JobOptions{}, nullptr};
+  JobOptions options;
+  options.method = method;
+  JobRequest request{bytes, options, nullptr};
   auto result = run_job(request, run);
   EXPECT_TRUE(result) << result.error().message;
   return result ? result->metrics : nlohmann::json{};
@@ -20,7 +23,7 @@ nlohmann::json run_metrics(const std::string& rel) {
 // SLIM or split, and the output still has no flip and no overlap.
 TEST(Fallback, FlippedChartsAreRescuedOrSplitAndNothingFlips) {
   UNFOLD_REQUIRE_CORPUS_FILE("synthetic/genus3_triple_torus.glb");
-  const auto metrics = run_metrics("synthetic/genus3_triple_torus.glb");
+  const auto metrics = run_metrics("synthetic/genus3_triple_torus.glb", LscmOptions{});
   ASSERT_TRUE(metrics.contains("quality_gate"));
   const auto& gate = metrics.at("quality_gate");
   ASSERT_TRUE(gate.contains("fallback_slim"));
@@ -31,6 +34,20 @@ TEST(Fallback, FlippedChartsAreRescuedOrSplitAndNothingFlips) {
   EXPECT_EQ(summary.at("overlapping_pairs"), 0);
   // Splits only add charts, a rescue adds none.
   EXPECT_GE(gate.at("charts_final").get<int>(), gate.at("charts_segmented").get<int>());
+}
+
+// KenneyCakeBirthday holds a needle triangle alone in its chart whose boundary tangents are parallel: bff cannot
+// lay it out, LSCM can, and the job succeeds with it counted instead of failing.
+TEST(Fallback, ChartsTheMethodCannotUnfoldGoToLscm) {
+  UNFOLD_REQUIRE_CORPUS_FILE("assets/KenneyCakeBirthday.glb");
+  const auto metrics = run_metrics("assets/KenneyCakeBirthday.glb", BffOptions{});
+  ASSERT_TRUE(metrics.contains("quality_gate"));
+  EXPECT_GE(metrics.at("quality_gate").at("fallback_lscm").get<int>(), 1);
+  const auto& summary = metrics.at("summary");
+  EXPECT_EQ(summary.at("flipped"), 0);
+  EXPECT_EQ(summary.at("overlapping_pairs"), 0);
+  // LSCM needs no fallback of its own.
+  EXPECT_EQ(run_metrics("assets/KenneyCakeBirthday.glb", LscmOptions{}).at("quality_gate").at("fallback_lscm"), 0);
 }
 
 }  // namespace

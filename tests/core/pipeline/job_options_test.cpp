@@ -12,7 +12,7 @@ TEST(JobOptions, DefaultsWhenEmpty) {
   EXPECT_EQ(options->pack.resolution, 1024);
   EXPECT_EQ(options->pack.padding, 2);
   EXPECT_EQ(options->output.uv_set, -1);
-  EXPECT_EQ(method_name(options->method), "hybrid");
+  EXPECT_EQ(method_name(options->method), "bff");
   EXPECT_EQ(options->output.container, OutputContainer::glb);
 }
 
