@@ -60,7 +60,8 @@ class Cholmod : public Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, 
 
 //! The BLAS lock for a supernodal factor when the BLAS needs one, nothing otherwise.
 std::unique_lock<std::mutex> blas_lock(const Cholmod& llt) {
-  return llt.supernodal() && !blas_is_thread_safe() ? std::unique_lock(blas_mutex()) : std::unique_lock<std::mutex>();
+  if (!llt.supernodal() || blas_is_thread_safe()) return {};
+  return std::unique_lock(blas_mutex());
 }
 
 }  // namespace

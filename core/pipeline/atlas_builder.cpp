@@ -198,7 +198,8 @@ ChartOutcome flatten_one(const Topology& topology, PendingChart pending, const M
   }
   Chart chart = cut ? make_chart(topology, faces, *cut) : make_chart(topology, faces);
   const auto* polish = std::get_if<HybridOptions>(&method);
-  auto [uv, failure] = polish ? gated_hybrid(chart, *polish, max_stretch, !cut && judge_distortion, run, outcome.counts)
+  const bool judge = !cut && judge_distortion;
+  auto [uv, failure] = polish ? gated_hybrid(chart, *polish, max_stretch, judge, run, outcome.counts)
                               : std::pair<Result<ChartUv>, std::uint64_t*>{parameterize(chart, method, run), nullptr};
   if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout)) {
     outcome.error = uv.error();
@@ -212,7 +213,7 @@ ChartOutcome flatten_one(const Topology& topology, PendingChart pending, const M
       ++outcome.counts.fallback_lscm;
     }
   }
-  if (!polish) failure = gate_failure(chart, uv, method, max_stretch, !cut && judge_distortion, outcome.counts);
+  if (!polish) failure = gate_failure(chart, uv, method, max_stretch, judge, outcome.counts);
   if (failure == &outcome.counts.split_flipped) {
     if (Status ok = run.check(); !ok) {
       outcome.error = ok.error();
