@@ -1,12 +1,16 @@
 #include "pack/raster_pack.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cmath>
+#include <exception>
+#include <limits>
 #include <numbers>
 #include <numeric>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pack/chart_mask.h"
 #include "pack/chart_outline.h"
@@ -101,39 +105,73 @@ ChartMask chart_mask(const Problem& p, std::size_t c, double rotation, double sc
   return rasterize_chart((*p.charts)[c].points, (*p.charts)[c].triangles, rotation, scale, max_side);
 }
 
+//! One turn of a chart: where its mask goes lowest, when it goes anywhere (top: the mask's top there).
+struct Candidate {
+  std::optional<Spot> spot;
+  RotatedMask mask;
+  int top = 0;
+};
+
+//! The best spot of chart c over its turns: the lowest top, then the leftmost, then the first turn. The turns
+//! are tried at once on the run's executor; each skips what cannot beat the lowest top found so far (shared,
+//! so the skipping depends on timing, but it only ever drops turns that lose), and the winner is picked
+//! after all in turn order: the same spot whatever the number of threads.
+Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& coverage, std::size_t c,
+                                           double scale, RunContext& run) {
+  const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
+  const std::size_t turns = p.rotations[c].size();
+  std::vector<Candidate> candidates(turns);
+  std::vector<char> failed(turns, 0);
+  std::atomic<int> lowest_top{std::numeric_limits<int>::max()};
+  run.executor().parallel_for(turns, [&](std::size_t r) {
+    try {  // an executor's task must not throw: out of memory fails this job, not the helper thread
+      // A turn whose mask is taller than the lowest top above the floor cannot beat it (a texel of slack for
+      // the rounding of the mask's own height).
+      if (lo + p.heights[c][r] * scale - 1.0 > lowest_top.load()) return;
+      ChartMask raster = chart_mask(p, c, p.rotations[c][r], scale, side + 1);
+      if (raster.bits.width() == 0) return;
+      RotatedMask m = describe_mask(p.rotations[c][r], std::move(raster));
+      const int bound = lowest_top.load();
+      auto spot = coverage.find(m, lo, hi, p.step, bound == std::numeric_limits<int>::max() ? 1 << 30 : bound);
+      if (!spot) return;
+      const int top = spot->y + m.mask.bits.height();
+      if (top > bound) return;
+      for (int seen = lowest_top.load(); top < seen && !lowest_top.compare_exchange_weak(seen, top);) {
+      }
+      candidates[r] = Candidate{Spot{static_cast<int>(r), spot->x, spot->y}, std::move(m), top};
+    } catch (const std::exception&) {
+      failed[r] = 1;
+    }
+  });
+  if (std::find(failed.begin(), failed.end(), 1) != failed.end())
+    return fail(Errc::internal, "pack: out of memory while placing a chart");
+  std::optional<Candidate> best;
+  for (Candidate& candidate : candidates) {
+    if (!candidate.spot) continue;
+    if (best && (candidate.top > best->top || (candidate.top == best->top && candidate.spot->x >= best->spot->x)))
+      continue;
+    best = std::move(candidate);
+  }
+  return best;
+}
+
 Result<std::optional<Layout>> try_scale(const Problem& p, double scale, RunContext& run) {
   const std::vector<PackChart>& charts = *p.charts;
   Layout out;
   out.spots.resize(charts.size());
   out.masks.resize(charts.size());
   Coverage coverage(p.resolution, p.gap);
-  const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
   for (std::size_t k = 0; k < p.order.size(); ++k) {
     if (k % 32 == 0) UNFOLD_RETURN_IF_ERROR(run.check());
     const std::size_t c = p.order[k];
-    std::optional<Spot> best;
-    RotatedMask best_mask;
-    for (std::size_t r = 0; r < p.rotations[c].size(); ++r) {
-      const double rotation = p.rotations[c][r];
-      // A turn whose mask is taller than the best spot's top above the floor cannot beat it (a texel of
-      // slack for the rounding of the mask's own height).
-      if (best && lo + p.heights[c][r] * scale - 1.0 > best->y + best_mask.mask.bits.height()) continue;
-      ChartMask raster = chart_mask(p, c, rotation, scale, side + 1);
-      if (raster.bits.width() == 0) continue;
-      RotatedMask m = describe_mask(rotation, std::move(raster));
-      const int max_top = best ? best->y + best_mask.mask.bits.height() : 1 << 30;
-      auto spot = coverage.find(m, lo, hi, p.step, max_top);
-      if (!spot) continue;
-      const int top = spot->y + m.mask.bits.height();
-      if (best && (top > max_top || (top == max_top && spot->x >= best->x))) continue;
-      best = Spot{static_cast<int>(r), spot->x, spot->y};
-      best_mask = std::move(m);
-    }
-    if (!best) return std::optional<Layout>{};
-    coverage.place(best_mask.mask.bits.dilated(p.gap), best->x, best->y);
-    out.top = std::max(out.top, best->y + best_mask.mask.bits.height());
-    out.spots[c] = *best;
-    out.masks[c] = std::move(best_mask);
+    auto best = best_turn(p, coverage, c, scale, run);
+    if (!best) return std::unexpected(best.error());
+    if (!*best) return std::optional<Layout>{};
+    Candidate& chosen = **best;
+    coverage.place(chosen.mask.mask.bits.dilated(p.gap), chosen.spot->x, chosen.spot->y);
+    out.top = std::max(out.top, chosen.top);
+    out.spots[c] = *chosen.spot;
+    out.masks[c] = std::move(chosen.mask);
   }
   return std::optional<Layout>{std::move(out)};
 }
