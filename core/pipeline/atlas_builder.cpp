@@ -127,14 +127,20 @@ std::pair<Result<ChartUv>, std::uint64_t*> gated_hybrid(const Chart& chart, cons
   return best;
 }
 
-// The fallback chain's flip-free step: when a conformal method (bff, lscm, the hybrid) flipped a chart, SLIM
-// (locally injective by construction) may unfold it whole instead of splitting it. Returns the SLIM unfolding
-// when it passes the gate.
+//! Charts above this many faces that a conformal method flipped are split rather than given to SLIM: its
+//! iterations cost seconds there (a 0.95M-triangle genus-3 surface spent 8 of 13 s on 12 such charts, half of
+//! which SLIM could not rescue), and the split parts unfold in a fraction of that.
+constexpr std::size_t kMaxSlimFaces = 8192;
+
+// The fallback chain's flip-free step: when a conformal method (bff, lscm, the hybrid) flipped a chart of at
+// most kMaxSlimFaces faces, SLIM (locally injective by construction) may unfold it whole instead of splitting
+// it. Returns the SLIM unfolding when it passes the gate.
 std::optional<ChartUv> slim_fallback(const Chart& chart, const MethodOptions& method, RunContext& run,
                                      GateReport& report) {
   if (!std::holds_alternative<BffOptions>(method) && !std::holds_alternative<LscmOptions>(method) &&
       !std::holds_alternative<HybridOptions>(method))
     return std::nullopt;
+  if (chart.triangles.size() > kMaxSlimFaces) return std::nullopt;
   const MethodOptions slim_method = SlimOptions{};
   Result<ChartUv> uv = parameterize(chart, slim_method, run);
   GateReport ignored;
