@@ -63,7 +63,16 @@ void fill_wound(const std::vector<Eigen::Vector2d>& q, const std::vector<std::ar
       crossings.push_back(Crossing{r, a.x() + t * (b.x() - a.x()), dir});
     }
   }
-  std::sort(crossings.begin(), crossings.end());
+  // By row (a counting sort: rows are few), then by x within each row: a full sort's order in linear time
+  // but for the rows' own few crossings.
+  std::vector<std::uint32_t> start(static_cast<std::size_t>(out.height()) + 1, 0);
+  for (const Crossing& c : crossings) ++start[c.row + 1];
+  for (int r = 0; r < out.height(); ++r) start[r + 1] += start[r];
+  std::vector<Crossing> by_row(crossings.size());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (const Crossing& c : crossings) by_row[fill[c.row]++] = c;
+  for (int r = 0; r < out.height(); ++r) std::sort(by_row.begin() + start[r], by_row.begin() + start[r + 1]);
+  crossings = std::move(by_row);
   int winding = 0;
   for (std::size_t i = 0; i + 1 < crossings.size(); ++i) {
     if (i > 0 && crossings[i].row != crossings[i - 1].row) winding = 0;  // closed loops net zero on a row

@@ -45,8 +45,13 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
       x = e;
     }
   }
-  std::stable_sort(m.runs.begin(), m.runs.end(),
-                   [](const MaskRun& p, const MaskRun& q) { return p.length() > q.length(); });
+  // Longest first, stably (a counting sort on the length, which the width bounds).
+  std::vector<std::uint32_t> start(static_cast<std::size_t>(bits.width()) + 2, 0);
+  for (const MaskRun& r : m.runs) ++start[bits.width() - r.length() + 1];
+  for (int k = 0; k <= bits.width(); ++k) start[k + 1] += start[k];
+  std::vector<MaskRun> sorted(m.runs.size());
+  for (const MaskRun& r : m.runs) sorted[start[bits.width() - r.length()]++] = r;
+  m.runs = std::move(sorted);
   return m;
 }
 
