@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cmath>
 #include <exception>
+#include <iterator>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -25,9 +26,10 @@ constexpr std::size_t kAllTurns = kAnyAngles + 2;  //!< with the minimum-area bo
 constexpr std::size_t kSearchedTurns = 4;  //!< of those, the turns with the smallest boxes are searched,
 constexpr std::size_t kAllTurnsCharts = 64;  //!< or all of them when there are at most this many charts
 constexpr double kScaleTolerance = 0.005;  //!< bisection stops at this relative gap
-constexpr std::size_t kBothOrdersCharts = 128;  //!< up to this many charts both ChartOrders are tried
+constexpr std::size_t kBothOrdersCharts = 256;  //!< up to this many charts both ChartOrders are tried
 constexpr double kChallengeStep = 0.01;  //!< both orders are tried this much above the best scale...
-constexpr int kMaxChallenges = 3;        //!< ... this many times at most
+constexpr int kMaxChallenges = 3;        //!< ... this many times at most,
+constexpr std::size_t kManyChallengesCharts = 128;  //!< or once above this many charts (each costs a layout)
 constexpr double kGuessMargin = 0.998;     //!< the scale guessed from a layout's height, just below it
 constexpr int kMaxShrinkSteps = 40;
 constexpr double kShrink = 0.8;
@@ -362,15 +364,12 @@ Result<PackResult> raster_pack_in_order(const std::vector<PackChart>& charts, co
   return fail(Errc::unprocessable, "pack: the charts do not fit in the atlas at full resolution");
 }
 
-//! The layout of `order` at `scale` texels per chart unit at full resolution, if every chart finds a place.
-Result<std::optional<PackResult>> raster_pack_at(const std::vector<PackChart>& charts, const PackOptions& options,
-                                                 ChartOrder order, double scale, RunContext& run) {
-  auto problem = make_problem(charts, options, order);
-  if (!problem) return std::unexpected(problem.error());
-  auto attempt = try_scale(*problem, scale, run);
+//! The layout of problem `p` at `scale` texels per chart unit at full resolution, if every chart finds a place.
+Result<std::optional<PackResult>> raster_pack_at(const Problem& p, double scale, RunContext& run) {
+  auto attempt = try_scale(p, scale, run);
   if (!attempt) return std::unexpected(attempt.error());
   if (!*attempt) return std::optional<PackResult>{};
-  return std::optional<PackResult>{finish(*problem, scale, **attempt)};
+  return std::optional<PackResult>{finish(p, scale, **attempt)};
 }
 
 }  // namespace
@@ -379,13 +378,23 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
                                RunContext& run) {
   auto best = raster_pack_in_order(charts, options, start, ChartOrder::box, run);
   if (!best || charts.size() > kBothOrdersCharts) return best;
-  // Few charts pack cheaply, and which order wins depends on their shapes: both orders challenge the layout
-  // one step of scale above it (the full search ran at half resolution), as long as one of them wins.
-  for (int step = 0; step < kMaxChallenges; ++step) {
+  // Which order wins depends on the charts' shapes: both orders challenge the layout one step of scale above
+  // it (the full search ran at half resolution), as long as one of them wins; above kManyChallengesCharts
+  // only once (armadillo, 193 charts: 0.606 -> 0.618 for 0.06 s; three times gave 0.630 for 0.35 s, most of
+  // the job). Each order's problem (outlines, turns) is made once, on its first challenge.
+  constexpr ChartOrder kOrders[] = {ChartOrder::box, ChartOrder::area};
+  std::optional<Problem> problems[std::size(kOrders)];
+  const int challenges = charts.size() > kManyChallengesCharts ? 1 : kMaxChallenges;
+  for (int step = 0; step < challenges; ++step) {
     const double scale = best->scale * options.resolution * (1.0 + kChallengeStep);
     bool won = false;
-    for (ChartOrder order : {ChartOrder::box, ChartOrder::area}) {
-      auto challenger = raster_pack_at(charts, options, order, scale, run);
+    for (std::size_t o = 0; o < std::size(kOrders); ++o) {
+      if (!problems[o]) {
+        auto problem = make_problem(charts, options, kOrders[o]);
+        if (!problem) return std::unexpected(problem.error());
+        problems[o] = std::move(*problem);
+      }
+      auto challenger = raster_pack_at(*problems[o], scale, run);
       if (!challenger) return std::unexpected(challenger.error());
       if (!*challenger) continue;
       best = std::move(**challenger), won = true;
