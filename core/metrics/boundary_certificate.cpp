@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <tuple>
 #include <vector>
+
+#include "common/bucket_sort.h"
 
 namespace unfold::metrics_detail {
 namespace {
@@ -31,33 +34,29 @@ bool boundary_edges(std::span<const Triangle> triangles, std::size_t vertices, s
   struct Use {
     VertexIndex from, to;
   };
-  std::vector<std::uint32_t> start(vertices + 1, 0);
+  std::vector<Use> uses;
+  uses.reserve(3 * triangles.size());
   for (const Triangle& t : triangles)
-    for (int k = 0; k < 3; ++k) ++start[std::min(t[k], t[(k + 1) % 3]) + 1];
-  for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
-  std::vector<Use> uses(start.back());
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (const Triangle& t : triangles)
-    for (int k = 0; k < 3; ++k) uses[fill[std::min(t[k], t[(k + 1) % 3])]++] = {t[k], t[(k + 1) % 3]};
+    for (int k = 0; k < 3; ++k) uses.push_back({t[k], t[(k + 1) % 3]});
+  // By undirected edge (lower vertex first), each edge's uses together.
+  const auto lower = [](const Use& u) { return std::min(u.from, u.to); };
+  const auto upper = [](const Use& u) { return std::max(u.from, u.to); };
+  bucket_sort(uses, vertices, lower, [&](const Use& a, const Use& b) {
+    return std::tuple(lower(a), upper(a), a.from) < std::tuple(lower(b), upper(b), b.from);
+  });
   next.assign(vertices, kNone);
-  for (std::size_t v = 0; v < vertices; ++v) {
-    const auto other = [v](const Use& u) { return u.from == v ? u.to : u.from; };
-    const auto first = uses.begin() + start[v], last = uses.begin() + start[v + 1];
-    std::sort(first, last, [&](const Use& a, const Use& b) {
-      return other(a) < other(b) || (other(a) == other(b) && a.from < b.from);
-    });
-    for (auto i = first; i != last;) {
-      int forward = 0, backward = 0;  // the uses of the undirected edge (v, other(*i))
-      auto j = i;
-      for (; j != last && other(*j) == other(*i); ++j) (j->from == v ? forward : backward) += 1;
-      if (forward > 1 || backward > 1) return false;
-      if (forward + backward == 1) {
-        if (next[i->from] != kNone) return false;  // two boundary edges leave one vertex
-        next[i->from] = i->to;
-        out.push_back({i->from, i->to, 0, 0, 0, 0});
-      }
-      i = j;
+  for (std::size_t i = 0; i < uses.size();) {
+    int forward = 0, backward = 0;  // the uses of one undirected edge, by the direction of the first
+    std::size_t j = i;
+    for (; j < uses.size() && lower(uses[j]) == lower(uses[i]) && upper(uses[j]) == upper(uses[i]); ++j)
+      (uses[j].from == uses[i].from ? forward : backward) += 1;
+    if (forward > 1 || backward > 1) return false;
+    if (forward + backward == 1) {
+      if (next[uses[i].from] != kNone) return false;  // two boundary edges leave one vertex
+      next[uses[i].from] = uses[i].to;
+      out.push_back({uses[i].from, uses[i].to, 0, 0, 0, 0});
     }
+    i = j;
   }
   return !out.empty();
 }

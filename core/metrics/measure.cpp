@@ -12,8 +12,8 @@
 #include <tuple>
 #include <vector>
 
+#include "common/bucket_sort.h"
 #include "metrics/boundary_certificate.h"
-#include "metrics/bucket_sort.h"
 #include "metrics/metrics.h"
 #include "metrics/overlap_search.h"
 #include "metrics/page_raster.h"
@@ -122,7 +122,7 @@ std::vector<std::uint32_t> weld(std::vector<WeldKey> keys, std::size_t count, st
     return std::tuple(x.a, x.b, x.c, x.unique, x.index) < std::tuple(y.a, y.b, y.c, y.unique, y.index);
   };
   if (leading_ids > 0)
-    metrics_detail::bucket_sort(
+    bucket_sort(
         keys, leading_ids, [](const WeldKey& k) { return std::size_t(k.a); }, less);
   else
     std::sort(keys.begin(), keys.end(), less);
@@ -217,7 +217,7 @@ Status label_charts(const UvLayout& layout, Analysis& an, const RunContext& run)
       if (a != b) edges.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(t)});
     }
   }
-  metrics_detail::bucket_sort(
+  bucket_sort(
       edges, layout.corner_uv.size(), [](const EdgeRecord& r) { return r.a; },
       [](const EdgeRecord& x, const EdgeRecord& y) { return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t); });
   UNFOLD_RETURN_IF_ERROR(run.check());
@@ -293,7 +293,7 @@ double seam_length(const UvLayout& layout, const Analysis& an) {
         recs.push_back({b, a, an.corner_id[cb], an.corner_id[ca], an.chart[t], ca});
     }
   }
-  metrics_detail::bucket_sort(
+  bucket_sort(
       recs, layout.positions.size(), [](const SeamRecord& r) { return r.pa; },
       [](const SeamRecord& x, const SeamRecord& y) {
         return std::tie(x.pa, x.pb, x.corner) < std::tie(y.pa, y.pb, y.corner);
@@ -327,7 +327,7 @@ void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics&
     }
   }
   using Vert = std::tuple<std::uint32_t, double, double>;
-  metrics_detail::bucket_sort(
+  bucket_sort(
       verts, layout.positions.size(), [](const Vert& v) { return std::get<0>(v); }, std::less<Vert>());
   verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
   constexpr double tol = metrics_detail::kInsideTol;

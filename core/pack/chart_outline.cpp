@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <utility>
+
+#include "common/bucket_sort.h"
 
 namespace unfold {
 namespace {
@@ -63,16 +66,8 @@ void fill_wound(const std::vector<Eigen::Vector2d>& q, const std::vector<std::ar
       crossings.push_back(Crossing{r, a.x() + t * (b.x() - a.x()), dir});
     }
   }
-  // By row (a counting sort: rows are few), then by x within each row: a full sort's order in linear time
-  // but for the rows' own few crossings.
-  std::vector<std::uint32_t> start(static_cast<std::size_t>(out.height()) + 1, 0);
-  for (const Crossing& c : crossings) ++start[c.row + 1];
-  for (int r = 0; r < out.height(); ++r) start[r + 1] += start[r];
-  std::vector<Crossing> by_row(crossings.size());
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (const Crossing& c : crossings) by_row[fill[c.row]++] = c;
-  for (int r = 0; r < out.height(); ++r) std::sort(by_row.begin() + start[r], by_row.begin() + start[r + 1]);
-  crossings = std::move(by_row);
+  bucket_sort(crossings, static_cast<std::size_t>(out.height()), [](const Crossing& c) { return c.row; },
+              std::less<>());  // by row, then x
   int winding = 0;
   for (std::size_t i = 0; i + 1 < crossings.size(); ++i) {
     if (i > 0 && crossings[i].row != crossings[i - 1].row) winding = 0;  // closed loops net zero on a row
@@ -82,19 +77,6 @@ void fill_wound(const std::vector<Eigen::Vector2d>& q, const std::vector<std::ar
     out.set_run(crossings[i].row, static_cast<int>(std::ceil(crossings[i].x - 0.5)),
                 static_cast<int>(std::floor(crossings[i + 1].x - 0.5)));
   }
-}
-
-//! Sorts directed edge uses (lo << 32 | hi, direction) by edge: bucketed on lo, then a small sort per bucket,
-//! which orders them as one full sort would (the directions within an edge are only summed) in linear time.
-void sort_by_edge(std::vector<std::pair<std::uint64_t, int>>& uses, std::size_t vertices) {
-  std::vector<std::uint32_t> start(vertices + 1, 0);
-  for (const auto& u : uses) ++start[(u.first >> 32) + 1];
-  for (std::size_t v = 0; v < vertices; ++v) start[v + 1] += start[v];
-  std::vector<std::pair<std::uint64_t, int>> sorted(uses.size());
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (const auto& u : uses) sorted[fill[u.first >> 32]++] = u;
-  for (std::size_t v = 0; v < vertices; ++v) std::sort(sorted.begin() + start[v], sorted.begin() + start[v + 1]);
-  uses = std::move(sorted);
 }
 
 }  // namespace
@@ -119,7 +101,8 @@ ChartOutline outline_of(const std::vector<Eigen::Vector2d>& points,
     }
   }
   if (turns == 0) return out;
-  sort_by_edge(directed, points.size());
+  // By edge (lo << 32 | hi), in linear time: bucketed on lo (the directions within an edge are only summed).
+  bucket_sort(directed, points.size(), [](const auto& d) { return d.first >> 32; }, std::less<>());
   std::vector<std::uint32_t> local(points.size(), UINT32_MAX);
   auto local_of = [&](std::uint32_t v) {
     if (local[v] == UINT32_MAX) local[v] = static_cast<std::uint32_t>(out.points.size()), out.points.push_back(points[v]);

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <bit>
 #include <limits>
+#include <tuple>
+
+#include "common/bucket_sort.h"
 
 namespace unfold {
 namespace {
@@ -45,13 +48,12 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
       x = e;
     }
   }
-  // Longest first, stably (a counting sort on the length, which the width bounds).
-  std::vector<std::uint32_t> start(static_cast<std::size_t>(bits.width()) + 2, 0);
-  for (const MaskRun& r : m.runs) ++start[bits.width() - r.length() + 1];
-  for (int k = 0; k <= bits.width(); ++k) start[k + 1] += start[k];
-  std::vector<MaskRun> sorted(m.runs.size());
-  for (const MaskRun& r : m.runs) sorted[start[bits.width() - r.length()]++] = r;
-  m.runs = std::move(sorted);
+  // Longest first, then by row and column (the order they were found in), bucketed on the length.
+  const int width = bits.width();
+  bucket_sort(m.runs, static_cast<std::size_t>(width), [width](const MaskRun& r) { return width - r.length(); },
+              [](const MaskRun& p, const MaskRun& q) {
+                return std::tuple(-p.length(), p.row, p.a) < std::tuple(-q.length(), q.row, q.a);
+              });
   return m;
 }
 

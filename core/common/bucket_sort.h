@@ -1,5 +1,5 @@
 #pragma once
-//! Sorting the metrics' big record arrays (one record per corner or edge, millions on large meshes) in linear
+//! Sorting big record arrays (one record per corner, edge or mask row, millions on large meshes) in linear
 //! time: a counting pass on a small leading key, then each bucket alone. The result is exactly std::sort's
 //! whenever `less` orders by that key first and is a strict total order, so every figure stays bit-identical.
 
@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace unfold::metrics_detail {
+namespace unfold {
 
 //! Sorts `records` by `less`, where key(r) < buckets and key(a) < key(b) implies less(a, b).
 template <class T, class Key, class Less>
@@ -24,4 +24,4 @@ void bucket_sort(std::vector<T>& records, std::size_t buckets, Key key, Less les
   records = std::move(sorted);
 }
 
-}  // namespace unfold::metrics_detail
+}  // namespace unfold
