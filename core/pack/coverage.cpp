@@ -11,6 +11,7 @@ namespace unfold {
 namespace {
 
 constexpr int kSaturated = std::numeric_limits<std::int16_t>::max();
+constexpr std::size_t kWidestRows = 32;  //!< rows_can_hold tests this many rows: a filter, not the test
 
 int align_up(int v, int step) { return (v + step - 1) & ~(step - 1); }  // step: a power of two
 
@@ -21,7 +22,7 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
   m.rotation = rotation;
   m.mask = std::move(mask);
   const Bitmap& bits = m.mask.bits;
-  m.longest.assign(bits.height(), 0);
+  std::vector<int> longest(bits.height(), 0);
   for (int y = 0; y < bits.height(); ++y) {
     const std::uint64_t* row = bits.row(y);
     int x = 0;
@@ -44,7 +45,7 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
       }
       e = std::min(e, bits.width());
       m.runs.push_back(MaskRun{y, a, e - 1});
-      m.longest[y] = std::max(m.longest[y], e - a);
+      longest[y] = std::max(longest[y], e - a);
       x = e;
     }
   }
@@ -54,6 +55,11 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
               [](const MaskRun& p, const MaskRun& q) {
                 return std::tuple(-p.length(), p.row, p.a) < std::tuple(-q.length(), q.row, q.a);
               });
+  for (int y = 0; y < bits.height(); ++y)
+    if (longest[y] > 0) m.widest_rows.emplace_back(y, longest[y]);
+  std::stable_sort(m.widest_rows.begin(), m.widest_rows.end(),
+                   [](const auto& p, const auto& q) { return p.second > q.second; });
+  m.widest_rows.resize(std::min(m.widest_rows.size(), kWidestRows));
   return m;
 }
 
@@ -86,10 +92,8 @@ void Coverage::place(const Bitmap& dilated, int x, int y) {
 }
 
 bool Coverage::rows_can_hold(const RotatedMask& m, int y) const {
-  for (const MaskRun& r : m.runs) {  // longest first: the first run usually decides
-    if (r.length() != m.longest[r.row]) continue;
-    if (free_run_[y + r.row + gap_] < r.length()) return false;
-  }
+  for (const auto& [row, length] : m.widest_rows)  // the first row usually decides
+    if (free_run_[y + row + gap_] < length) return false;
   return true;
 }
 

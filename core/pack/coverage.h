@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "pack/bitmap.h"
@@ -24,7 +25,9 @@ struct RotatedMask {
   ChartMask mask;
   std::vector<MaskRun> runs;  //!< every run of every row, longest first (ties by row, then column): long
                               //!< runs are the likeliest to collide, so a search tests them first
-  std::vector<int> longest;   //!< per mask row: the length of its longest run (0 for an empty row)
+  //! The mask rows with the longest runs, as (row, its longest run), longest first (ties by row): a few
+  //! of them tell most origins that cannot hold the mask.
+  std::vector<std::pair<int, int>> widest_rows;
 };
 
 //! The mask with its row runs filled in.

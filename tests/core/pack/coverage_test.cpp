@@ -76,8 +76,9 @@ TEST(Coverage, RunsAreEveryRunOfEveryRowLongestFirst) {
   EXPECT_EQ(m.runs[0].length(), 5);
   EXPECT_EQ(m.runs[1].length(), 3);
   EXPECT_EQ(m.runs[2].row, 1);
-  EXPECT_EQ(m.longest[0], 5);
-  EXPECT_EQ(m.longest[1], 1);
+  ASSERT_EQ(m.widest_rows.size(), 2u);  // (row, its longest run), longest first
+  EXPECT_EQ(m.widest_rows[0], std::pair(0, 5));
+  EXPECT_EQ(m.widest_rows[1], std::pair(1, 1));
 }
 
 TEST(Bitmap, SetRunSetsExactlyTheRangeAcrossWords) {
