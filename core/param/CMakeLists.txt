@@ -10,5 +10,5 @@ target_sources(unfold_param PRIVATE chart_util.cpp fixed_boundary.cpp tutte.cpp 
 # UMFPACK: the sparse LU of the non-symmetric fixed-boundary systems (floater's mean-value weights).
 find_library(UMFPACK_LIBRARY NAMES umfpack REQUIRED)
 target_link_libraries(unfold_param PRIVATE ${UMFPACK_LIBRARY})
-target_sources(unfold_param PRIVATE bff.cpp bff_curve.cpp)
+target_sources(unfold_param PRIVATE bff.cpp bff_curve.cpp planar_projection.cpp)
 target_sources(unfold_param PRIVATE clausen.cpp layout_from_lengths.cpp cetm.cpp circle_patterns.cpp intrinsic_delaunay.cpp)

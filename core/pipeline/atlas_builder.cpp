@@ -14,6 +14,7 @@
 
 #include "metrics/metrics.h"
 #include "param/param.h"
+#include "param/planar_projection.h"
 #include "pipeline/merge_charts.h"
 #include "pipeline/split_long_chart.h"
 #include "segment/segment.h"
@@ -149,7 +150,8 @@ std::optional<ChartUv> slim_fallback(const Chart& chart, const MethodOptions& me
   return std::move(*uv);
 }
 
-// A chart waiting to be flattened; `cut` is set for the whole components of segmentation `none`.
+// A chart waiting to be flattened; `cut` is set for the whole components of segmentation `none` and for
+// joined coplanar charts with holes.
 struct PendingChart {
   std::vector<FaceIndex> faces;
   std::optional<std::vector<std::uint32_t>> cut;
@@ -172,6 +174,7 @@ void add_counts(GateReport& to, const GateReport& from) {
   to.presplit_ragged += from.presplit_ragged;
   to.fallback_slim += from.fallback_slim;
   to.fallback_lscm += from.fallback_lscm;
+  to.planar += from.planar;
   to.polish_shortened += from.polish_shortened;
 }
 
@@ -205,8 +208,15 @@ ChartOutcome flatten_one(const Topology& topology, PendingChart pending, const M
   Chart chart = cut ? make_chart(topology, faces, *cut) : make_chart(topology, faces);
   const auto* polish = std::get_if<HybridOptions>(&method);
   const bool judge = !cut && judge_distortion;
-  auto [uv, failure] = polish ? gated_hybrid(chart, *polish, max_stretch, judge, run, outcome.counts)
-                              : std::pair<Result<ChartUv>, std::uint64_t*>{parameterize(chart, method, run), nullptr};
+  // A planar chart is laid flat exactly by projection, which is what a free-boundary method would converge to.
+  std::optional<ChartUv> projected = fixes_boundary(method) ? std::nullopt : project_planar(chart);
+  if (projected) {
+    ++outcome.counts.planar;
+    polish = nullptr;
+  }
+  auto [uv, failure] = projected ? std::pair<Result<ChartUv>, std::uint64_t*>{std::move(*projected), nullptr}
+                       : polish  ? gated_hybrid(chart, *polish, max_stretch, judge, run, outcome.counts)
+                                 : std::pair<Result<ChartUv>, std::uint64_t*>{parameterize(chart, method, run), nullptr};
   if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout)) {
     outcome.error = uv.error();
     return outcome;
@@ -295,7 +305,10 @@ Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas at
   std::vector<std::pair<std::size_t, PendingChart>> wave;  // node index, chart to flatten
   for (std::size_t c = 0; c < atlas.charts.size(); ++c) {
     wave.push_back({c, {std::move(atlas.charts[c]), std::nullopt}});
-    if (!atlas.cuts.empty()) wave.back().second.cut = std::move(atlas.cuts[c]);
+    // Segmentation `none` gives every chart a cut, empty for discs (it also marks the chart as a whole
+    // component); `grow` only the joined coplanar charts that need one.
+    const bool whole = options.segment.mode == SegmentationMode::none;
+    if (!atlas.cuts.empty() && (whole || !atlas.cuts[c].empty())) wave.back().second.cut = std::move(atlas.cuts[c]);
   }
   UnfoldProgress progress(run, static_cast<double>(topology.faces.size()));
   RunContext quiet = run.without_progress();  // concurrent methods' sub-stage reports would interleave

@@ -34,6 +34,7 @@ struct GateReport {
   std::uint64_t presplit_ragged = 0;   //!< big charts with ragged boundaries split before any unfolding
   std::uint64_t fallback_slim = 0;     //!< charts the method flipped that SLIM then unfolded whole within the gate
   std::uint64_t fallback_lscm = 0;     //!< charts the method could not unfold at all that LSCM then unfolded
+  std::uint64_t planar = 0;            //!< planar charts laid flat by projection instead of the method
   std::uint64_t polish_shortened = 0;  //!< charts whose hybrid polish failed the gate and kept a shorter one
   std::uint64_t cones = 0;             //!< cone vertices the cuts of segmentation `none` pass through
   ForcedSeams forced_seams;            //!< edges made chart boundaries by the `seams` option, per kind

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "segment/components.h"
+#include "segment/coplanar_charts.h"
+#include "segment/cut_graph.h"
 #include "segment/disc_rule.h"
 #include "segment/small_charts.h"
 #include "segment/smooth_boundaries.h"
@@ -184,6 +186,23 @@ Atlas to_atlas(const std::vector<FaceIndex>& chart_of, std::uint32_t count) {
   return atlas;
 }
 
+// The cuts of the joined charts that are not discs (see Atlas::cuts); `joined` is indexed by the ids of
+// chart_of, the atlas's charts by first appearance.
+Status cut_joined_charts(const Topology& topology, const std::vector<FaceIndex>& chart_of,
+                         const std::vector<std::uint8_t>& joined, const SegmentOptions& options, Atlas& atlas,
+                         RunContext& run) {
+  if (joined.empty()) return {};
+  for (std::size_t c = 0; c < atlas.charts.size(); ++c) {
+    const std::vector<FaceIndex>& faces = atlas.charts[c];
+    if (!joined[chart_of[faces.front()]] || is_disc(topology, faces)) continue;
+    auto cut = cut_to_disc(topology, faces, options.cones, run);
+    if (!cut) return std::unexpected(cut.error());
+    if (atlas.cuts.empty()) atlas.cuts.resize(atlas.charts.size());
+    atlas.cuts[c] = std::move(cut->half_edges);
+  }
+  return {};
+}
+
 // Charts with at least one face.
 std::uint32_t live_charts(const std::vector<FaceIndex>& chart_of, std::uint32_t count) {
   std::vector<std::uint8_t> used(count, 0);
@@ -219,9 +238,14 @@ Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, R
   UNFOLD_RETURN_IF_ERROR(absorb_small_charts(topology, options, grower.chart_of(), grower.count(), run));
   UNFOLD_RETURN_IF_ERROR(merge_down_to_max_charts(topology, options, grower.chart_of(), grower.count(), run));
   UNFOLD_RETURN_IF_ERROR(smooth_boundaries(topology, options, grower.chart_of(), grower.count(), run));
+  std::vector<std::uint8_t> joined;
+  if (options.coplanar_degrees > 0.0)
+    joined = join_coplanar_charts(topology, grower.chart_of(), grower.count(), options.coplanar_degrees);
   UNFOLD_RETURN_IF_ERROR(run.check());  // a cancel during the last stretch of work still wins
+  Atlas atlas = to_atlas(grower.chart_of(), grower.count());
+  UNFOLD_RETURN_IF_ERROR(cut_joined_charts(topology, grower.chart_of(), joined, options, atlas, run));
   run.progress("segment", 1.0);
-  return to_atlas(grower.chart_of(), grower.count());
+  return atlas;
 }
 
 }  // namespace unfold

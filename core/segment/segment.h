@@ -37,6 +37,10 @@ struct SegmentOptions {
   //! size thresholds and no normal-deviation bound (hard edges and the disc rule still hold), so the count
   //! falls towards this; the quality gate then stops splitting for distortion at this many charts.
   std::uint32_t max_charts = 0;
+  //! Charts that share an edge and lie in one plane, every face within this many degrees of their mean
+  //! normal, are joined into one chart, cut to a disc where the join has holes (see coplanar_charts.h).
+  //! 0 disables.
+  double coplanar_degrees = 0.5;
 };
 
 //! Charts as lists of Topology faces; every non-degenerate face is in exactly one chart, degenerate faces
@@ -44,7 +48,8 @@ struct SegmentOptions {
 struct Atlas {
   std::vector<std::vector<FaceIndex>> charts;
   //! Empty, or per chart the seams inside it (half-edges 3 * face + i, both halves, sorted): such charts
-  //! are built with make_chart(topology, faces, cut), which splits their vertices along the seams.
+  //! are built with make_chart(topology, faces, cut), which splits their vertices along the seams. With
+  //! mode `grow` only joined coplanar charts have a cut; the entries of the others are empty.
   std::vector<std::vector<std::uint32_t>> cuts;
   std::uint64_t cones = 0;  //!< cone vertices placed by mode `none`
 };
@@ -54,7 +59,9 @@ struct Atlas {
 //! (see disc_rule.h) and never across a hard edge. Charts smaller than small_chart_faces are then dissolved
 //! into their neighbours under the same rules (with max_normal_deviation relaxed by 35 degrees), and the
 //! boundary teeth that growth leaves on noisy surfaces are worn away (a face sharing two edges with another
-//! chart moves there when both stay discs; see smooth_boundaries.h). Polls run.check() every few thousand
+//! chart moves there when both stay discs; see smooth_boundaries.h). Last, coplanar charts are joined; a
+//! joined chart that is not a disc gets the cut that makes it one in Atlas::cuts (empty entries for the
+//! other charts, and no entries at all when no chart needs a cut). Polls run.check() every few thousand
 //! faces of work and reports progress at each poll.
 //! With mode `none`: one chart per connected component (faces linked through topology.neighbor, ordered by
 //! their smallest face), each with the cut that makes it a disc; Atlas::cuts then has one entry per chart.

@@ -30,6 +30,16 @@ TriangleMesh grid_plane(int n, int m, double w, double h) {
   return parametric_grid(n, m, [&](double s, double t) { return Eigen::Vector3d(s * w, t * h, 0.0); });
 }
 
+TriangleMesh flat_ring(int n, int hole) {
+  TriangleMesh mesh = grid_plane(n, n);
+  const double lo = 0.5 * (n - hole) / n, hi = 1.0 - lo;
+  std::erase_if(mesh.triangles, [&](const Triangle& t) {
+    const Eigen::Vector3d c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    return c.x() > lo && c.x() < hi && c.y() > lo && c.y() < hi;
+  });
+  return mesh;
+}
+
 TriangleMesh cylinder_patch(int n, int m, double r, double angle, double h) {
   return parametric_grid(n, m, [&](double s, double t) {
     return Eigen::Vector3d(r * std::cos(s * angle), r * std::sin(s * angle), t * h);

@@ -10,6 +10,10 @@ namespace unfold::fixtures {
 //! n x m quads in the z = 0 plane over [0, w] x [0, h], each split into two triangles (CCW seen from +z).
 TriangleMesh grid_plane(int n, int m, double w = 1.0, double h = 1.0);
 
+//! grid_plane(n, n) over [0,1]^2 with the cells of the middle `hole` x `hole` block removed (n - hole even):
+//! a flat ring, which growth alone cannot keep as one disc chart. Unused vertices stay in the mesh.
+TriangleMesh flat_ring(int n, int hole);
+
 //! A patch of a cylinder of radius r: `angle` radians around the z axis, height h, n x m quads.
 //! Developable: it unrolls isometrically to a (angle * r) x h rectangle.
 TriangleMesh cylinder_patch(int n, int m, double r, double angle, double h);

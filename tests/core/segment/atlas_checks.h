@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <set>
+#include <utility>
 
 #include "mesh/topology.h"
 #include "segment/segment.h"
@@ -19,8 +21,17 @@ inline Topology build(const TriangleMesh& mesh) {
   return topo ? std::move(*topo) : Topology{};
 }
 
+//! V - E + F of a chart's own triangles (1 for a disc).
+inline int euler_characteristic(const Chart& chart) {
+  std::set<std::pair<VertexIndex, VertexIndex>> edges;
+  for (const Triangle& t : chart.triangles)
+    for (int k = 0; k < 3; ++k) edges.insert(std::minmax(t[k], t[(k + 1) % 3]));
+  return static_cast<int>(chart.positions.size()) - static_cast<int>(edges.size()) +
+         static_cast<int>(chart.triangles.size());
+}
+
 //! Every non-degenerate face in exactly one chart, degenerate faces in none, charts sorted by smallest face,
-//! every chart a disc.
+//! every chart a disc (a chart with a cut in Atlas::cuts: a disc once cut).
 inline void expect_valid_atlas(const Topology& topo, const Atlas& atlas) {
   std::vector<int> count(topo.faces.size(), 0);
   FaceIndex previous_first = 0;
@@ -36,8 +47,15 @@ inline void expect_valid_atlas(const Topology& topo, const Atlas& atlas) {
       ASSERT_LT(f, topo.faces.size());
       ++count[f];
     }
-    EXPECT_TRUE(is_disc(topo, chart)) << "chart " << c << " of " << chart.size() << " faces is not a disc";
+    const bool has_cut = !atlas.cuts.empty() && !atlas.cuts[c].empty();
+    if (has_cut) {
+      EXPECT_EQ(euler_characteristic(make_chart(topo, chart, atlas.cuts[c])), 1)
+          << "chart " << c << " of " << chart.size() << " faces is not a disc after its cut";
+    } else {
+      EXPECT_TRUE(is_disc(topo, chart)) << "chart " << c << " of " << chart.size() << " faces is not a disc";
+    }
   }
+  if (!atlas.cuts.empty()) EXPECT_EQ(atlas.cuts.size(), atlas.charts.size());
   for (FaceIndex f = 0; f < topo.faces.size(); ++f)
     EXPECT_EQ(count[f], topo.degenerate[f] ? 0 : 1) << "face " << f;
 }

@@ -85,6 +85,35 @@ TEST(Segment, FlatGridIsOneChart) {
   EXPECT_EQ(atlas.charts[0].size(), topo.faces.size());
 }
 
+// A flat ring grows as several discs (a disc cannot close around the hole); being coplanar they are joined
+// into one chart, which is cut once to be a disc.
+TEST(Segment, CoplanarChartsAreJoinedAndCutToADisc) {
+  const Topology topo = build(fixtures::flat_ring(10, 4));
+  const Atlas atlas = segment_ok(topo);
+  expect_valid_atlas(topo, atlas);
+  ASSERT_EQ(atlas.charts.size(), 1u);
+  EXPECT_EQ(atlas.charts[0].size(), topo.faces.size());
+  ASSERT_EQ(atlas.cuts.size(), 1u);
+  EXPECT_FALSE(atlas.cuts[0].empty());
+  SegmentOptions apart;
+  apart.coplanar_degrees = 0.0;
+  const Atlas grown = segment_ok(topo, apart);
+  expect_valid_atlas(topo, grown);
+  EXPECT_GE(grown.charts.size(), 2u);
+  EXPECT_TRUE(grown.cuts.empty());
+}
+
+// Charts that only lie near one plane stay apart: two halves of a ring, each flat, tilted 3 degrees apart.
+TEST(Segment, ChartsTiltedApartAreNotJoined) {
+  TriangleMesh mesh = fixtures::flat_ring(10, 4);
+  for (Eigen::Vector3d& p : mesh.positions)
+    if (p.x() > 0.5) p.z() = std::tan(3.0 * std::numbers::pi / 180.0) * (p.x() - 0.5);
+  const Topology topo = build(mesh);
+  const Atlas atlas = segment_ok(topo);
+  expect_valid_atlas(topo, atlas);
+  EXPECT_GE(atlas.charts.size(), 2u);
+}
+
 TEST(Segment, CubeGivesItsSixSides) {
   const Topology topo = build(fixtures::cube(4));
   SegmentOptions options;

@@ -1,0 +1,70 @@
+// Planar charts through the atlas builder: projected instead of unfolded, coplanar pieces joined, and a
+// joined chart's cut invisible in the texture (both sides on the same UVs).
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "pipeline/atlas_builder.h"
+#include "support/fixtures.h"
+
+namespace unfold {
+namespace {
+
+PrimitiveAtlas atlas_of(const TriangleMesh& mesh) {
+  JobOptions options;
+  RunContext run;
+  StageTimes times;
+  auto atlas = build_atlas(mesh, options, run, times);
+  EXPECT_TRUE(atlas) << (atlas ? "" : atlas.error().message);
+  return atlas ? std::move(*atlas) : PrimitiveAtlas{};
+}
+
+// How many mesh vertices have corners with different UVs (seams pass through them).
+std::size_t vertices_on_seams(const TriangleMesh& mesh, const PrimitiveAtlas& atlas) {
+  std::map<VertexIndex, Eigen::Vector2d> first;
+  std::map<VertexIndex, bool> split;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const VertexIndex v = mesh.triangles[t][k];
+      const Eigen::Vector2d& uv = atlas.uv.corner_uv[3 * t + k];
+      auto [it, added] = first.try_emplace(v, uv);
+      if (!added && it->second != uv) split[v] = true;
+    }
+  return split.size();
+}
+
+TEST(PlanarCharts, FlatRingIsOneChartWithNoVisibleSeam) {
+  const TriangleMesh ring = fixtures::flat_ring(12, 4);
+  const PrimitiveAtlas atlas = atlas_of(ring);
+  ASSERT_EQ(atlas.uv.corner_uv.size(), 3 * ring.triangles.size());
+  EXPECT_EQ(atlas.gate.charts_final, 1u);
+  EXPECT_EQ(atlas.gate.planar, 1u);
+  EXPECT_EQ(vertices_on_seams(ring, atlas), 0u);
+  // Projected exactly: every UV edge is the 3D edge at one common scale, and winds one way.
+  const double scale = (atlas.uv.corner_uv[1] - atlas.uv.corner_uv[0]).norm() /
+                       (ring.positions[ring.triangles[0][1]] - ring.positions[ring.triangles[0][0]]).norm();
+  for (std::size_t t = 0; t < ring.triangles.size(); ++t) {
+    const Eigen::Vector2d a = atlas.uv.corner_uv[3 * t + 1] - atlas.uv.corner_uv[3 * t];
+    const Eigen::Vector2d b = atlas.uv.corner_uv[3 * t + 2] - atlas.uv.corner_uv[3 * t];
+    EXPECT_LT(a.x() * b.y() - a.y() * b.x(), 0.0) << t;  // v points down the image: CCW turns clockwise
+    for (int k = 0; k < 3; ++k) {
+      const double uv = (atlas.uv.corner_uv[3 * t + (k + 1) % 3] - atlas.uv.corner_uv[3 * t + k]).norm();
+      const double xyz = (ring.positions[ring.triangles[t][(k + 1) % 3]] - ring.positions[ring.triangles[t][k]]).norm();
+      EXPECT_NEAR(uv, scale * xyz, 1e-6) << t;  // corner UVs are rounded to floats
+    }
+  }
+}
+
+TEST(PlanarCharts, CubeSidesAreProjected) {
+  const PrimitiveAtlas atlas = atlas_of(fixtures::cube(3));
+  EXPECT_EQ(atlas.gate.charts_final, 6u);
+  EXPECT_EQ(atlas.gate.planar, 6u);
+}
+
+TEST(PlanarCharts, CurvedChartsAreUnfoldedByTheMethod) {
+  const PrimitiveAtlas atlas = atlas_of(fixtures::hemisphere(12, 24));
+  EXPECT_EQ(atlas.gate.planar, 0u);
+}
+
+}  // namespace
+}  // namespace unfold
