@@ -373,7 +373,8 @@ std::vector<FlatChart> cut_long_charts(std::vector<FlatChart> charts, double max
       const Eigen::Vector2d a = flat.uv.uv[t[0]], b = flat.uv.uv[t[1]], c = flat.uv.uv[t[2]];
       area += 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
     }
-  const LongChartOptions cut{.max_aspect = max_aspect, .min_length = kLongChartLength * std::sqrt(area)};
+  const LongChartOptions cut{.max_aspect = max_aspect, .min_length = kLongChartLength * std::sqrt(area),
+                             .rectangle_min_length = std::sqrt(area)};
   std::vector<FlatChart> out;
   out.reserve(charts.size());
   for (FlatChart& flat : charts) {

@@ -26,6 +26,17 @@ std::vector<Eigen::Vector2d> used_uvs(const FlatChart& flat) {
   return points;
 }
 
+// The sides of the minimum-area bounding rectangle of `points` (at least 3).
+Eigen::Vector2d min_box_size(const std::vector<Eigen::Vector2d>& points) {
+  const double angle = min_area_rotation(points), c = std::cos(angle), s = std::sin(angle);
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector2d q(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  }
+  return hi - lo;
+}
+
 //! Pieces for a chart of aspect A: sqrt(A), so that each is A/k ~ k long and the pieces stack into a square;
 //! more would only cost charts and seams (a thin cylinder became 367 charts when every piece had to be
 //! under max_aspect). Never more than the faces laid end to end along the axis (`face_lengths`): thinner
@@ -143,6 +154,19 @@ std::vector<FlatChart> cut_into_bands(const FlatChart& flat, const AxisSpan& spa
   return pieces;
 }
 
+// The chart's UV area over the area of its minimum-area box (0 when the box has no area).
+double box_fill(const FlatChart& flat) {
+  const std::vector<Eigen::Vector2d> points = used_uvs(flat);
+  if (points.size() < 3) return 0.0;
+  double area = 0.0;
+  for (const Triangle& t : flat.chart.triangles) {
+    const Eigen::Vector2d a = flat.uv.uv[t[0]], b = flat.uv.uv[t[1]], d = flat.uv.uv[t[2]];
+    area += 0.5 * std::abs((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x());
+  }
+  const double box = min_box_size(points).prod();
+  return box > 0.0 && std::isfinite(box) ? area / box : 0.0;
+}
+
 // Cuts the chart when its aspect A exceeds `cut_above` into pieces of aspect about sqrt(A), and again each
 // piece that stays longer than kRecutSlack times that (a band across a curved strip can be long itself).
 std::vector<FlatChart> split_longer_than(const FlatChart& flat, const LongChartOptions& options,
@@ -168,20 +192,18 @@ std::vector<FlatChart> split_longer_than(const FlatChart& flat, const LongChartO
 
 double min_box_aspect(const std::vector<Eigen::Vector2d>& points) {
   if (points.size() < 3) return 0.0;
-  const double angle = min_area_rotation(points);
-  const double c = std::cos(angle), s = std::sin(angle);
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
-  for (const Eigen::Vector2d& p : points) {
-    const Eigen::Vector2d q(c * p.x() - s * p.y(), s * p.x() + c * p.y());
-    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-  }
-  const Eigen::Vector2d e = hi - lo;
+  const Eigen::Vector2d e = min_box_size(points);
   const double shorter = std::min(e.x(), e.y()), longer = std::max(e.x(), e.y());
   return shorter > 0.0 && std::isfinite(longer) ? longer / shorter : 0.0;
 }
 
 std::vector<FlatChart> split_long_chart(const FlatChart& flat, const LongChartOptions& options) {
   if (options.max_aspect <= 0.0) return {flat};
+  if (options.rectangle_min_length > options.min_length && box_fill(flat) >= options.rectangle_fill) {
+    LongChartOptions rectangle = options;
+    rectangle.min_length = options.rectangle_min_length;
+    return split_longer_than(flat, rectangle, options.max_aspect);
+  }
   return split_longer_than(flat, options, options.max_aspect);
 }
 

@@ -21,6 +21,11 @@ struct LongChartOptions {
   //! the other charts, and cutting it only adds seams and padding. The pipeline passes a fraction of the
   //! side of the square the atlas's charts would fill.
   double min_length = 0.0;
+  //! A chart that fills at least this fraction of its minimum-area box (a rectangle: a CAD part's wall) is
+  //! cut only when it is longer than rectangle_min_length. A long rectangle lies flush along a row of the
+  //! atlas, so cutting it buys no packing and adds seams and charts.
+  double rectangle_fill = 0.9;
+  double rectangle_min_length = 0.0;
 };
 
 //! Length over width of the minimum-area bounding rectangle of `points` (>= 1); 0 when the points have no
@@ -28,7 +33,7 @@ struct LongChartOptions {
 double min_box_aspect(const std::vector<Eigen::Vector2d>& points);
 
 //! The pieces of a flattened chart: the chart itself (one element) when its aspect is within
-//! options.max_aspect or it is no longer than options.min_length, else two or more pieces cut across the long axis of its minimum-area box. A face goes
+//! options.max_aspect or it is no longer than options.min_length (rectangle_min_length for a rectangle), else two or more pieces cut across the long axis of its minimum-area box. A face goes
 //! to the band its UV centroid projects into, and each band's edge-connected components become pieces, so
 //! every face is in exactly one piece and each keeps its UVs exactly (no re-solve; a flat strip stays flip-
 //! and overlap-free). Pieces much longer than sqrt(A) (bands across a curved strip) are cut again. The chart is kept whole when some piece would not

@@ -149,6 +149,20 @@ TEST(SplitLongChart, ZeroNeverCutsAndShortChartsStayWhole) {
   EXPECT_GT(split_long_chart(cells_chart(rectangle(0, 0, 18, 2)), {.max_aspect = 8.0}).size(), 1u);
 }
 
+// A rectangle (it fills its box) lies flush along a row of the atlas: cut only when longer than
+// rectangle_min_length. An L fills little of its box and is cut from min_length on, as before.
+TEST(SplitLongChart, RectanglesAreCutOnlyAboveTheirOwnLength) {
+  const FlatChart strip = cells_chart(rectangle(0, 0, 200, 2));
+  const LongChartOptions options{.max_aspect = 8.0, .min_length = 50.0, .rectangle_min_length = 250.0};
+  EXPECT_EQ(split_long_chart(strip, options).size(), 1u);
+  LongChartOptions shorter = options;
+  shorter.rectangle_min_length = 150.0;
+  EXPECT_EQ(split_long_chart(strip, shorter).size(), 10u);
+  std::set<std::pair<int, int>> cells = rectangle(0, 0, 200, 2);
+  cells.merge(rectangle(0, 2, 2, 20));
+  EXPECT_GT(split_long_chart(cells_chart(cells), options).size(), 1u);
+}
+
 TEST(SplitLongChart, LShapedStripGivesDiscsCoveringEveryFace) {
   std::set<std::pair<int, int>> cells = rectangle(0, 0, 200, 2);
   cells.merge(rectangle(0, 2, 2, 20));  // a short arm up at one end: box about 200 x 22
