@@ -15,6 +15,7 @@
 #include "metrics/metrics.h"
 #include "param/param.h"
 #include "param/planar_projection.h"
+#include "pipeline/halve_planar_charts.h"
 #include "pipeline/merge_charts.h"
 #include "pipeline/split_long_chart.h"
 #include "segment/segment.h"
@@ -425,6 +426,11 @@ Result<UnfoldedPrimitive> unfold_primitive(const TriangleMesh& mesh, const JobOp
       *flat = std::move(merged->charts);
     }
     result.charts = cut_long_charts(std::move(*flat), options.gate.max_chart_aspect, result.gate);
+    if (options.pack.texels_per_unit <= 0.0) {  // at a fixed density halves would not change the scale
+      auto halved = halve_dominant_planes(result.topology, result.charts, HalveOptions{}, run);
+      if (!halved) return std::unexpected(halved.error());
+      if (*halved) result.halved = std::move((*halved)->charts), result.halved_charts = (*halved)->halved;
+    }
   }
   result.gate.charts_final = result.charts.size();
   return result;

@@ -2,6 +2,7 @@
 //! One primitive's atlas: topology, charts, flattening behind the quality gate, packing, corner UVs.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -35,6 +36,7 @@ struct GateReport {
   std::uint64_t fallback_slim = 0;     //!< charts the method flipped that SLIM then unfolded whole within the gate
   std::uint64_t fallback_lscm = 0;     //!< charts the method could not unfold at all that LSCM then unfolded
   std::uint64_t planar = 0;            //!< planar charts laid flat by projection instead of the method
+  std::uint64_t halved = 0;            //!< big planar charts halved because their halves packed tighter
   std::uint64_t polish_shortened = 0;  //!< charts whose hybrid polish failed the gate and kept a shorter one
   std::uint64_t cones = 0;             //!< cone vertices the cuts of segmentation `none` pass through
   ForcedSeams forced_seams;            //!< edges made chart boundaries by the `seams` option, per kind
@@ -66,6 +68,10 @@ struct UnfoldedPrimitive {
   TopologyRepairs repairs;
   GateReport gate;
   double world_scale = 1.0;  //!< object to world length factor (ScenePrimitive::world_scale)
+  //! `charts` with their dominant flat charts halved (halve_planar_charts.h), when any: packed too, and
+  //! kept instead when they pack tighter.
+  std::optional<std::vector<FlatChart>> halved;
+  std::uint64_t halved_charts = 0;  //!< charts of `charts` that `halved` replaces by their halves
 };
 
 //! Topology, charts and flattening behind the quality gate of one primitive. `attributes` (per vertex of

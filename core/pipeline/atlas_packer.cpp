@@ -1,5 +1,6 @@
 //! pack_primitives: the packing half of an atlas (atlas_builder.h), shared by one or many primitives.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -18,13 +19,13 @@ struct MemberRange {
 
 // Writes the packed chart UVs to the corners of their faces (glTF v axis pointing down), each page shifted by
 // its index in u with pages "udim".
-void assign_corner_uvs(const UnfoldedPrimitive& member, const PackResult& packed, MemberRange range,
-                       const PackOptions& options, PrimitiveAtlas& out, std::vector<Eigen::Vector2d>& vertex_uv,
-                       std::vector<std::uint32_t>& vertex_page) {
+void assign_corner_uvs(const UnfoldedPrimitive& member, const std::vector<FlatChart>& charts,
+                       const PackResult& packed, MemberRange range, const PackOptions& options, PrimitiveAtlas& out,
+                       std::vector<Eigen::Vector2d>& vertex_uv, std::vector<std::uint32_t>& vertex_page) {
   const Topology& topology = member.topology;
   for (std::size_t c = 0; c < range.count; ++c) {
     const std::size_t k = range.first + c;
-    const Chart& chart = member.charts[c].chart;
+    const Chart& chart = charts[c].chart;
     const std::uint32_t page = packed.page.empty() ? 0 : packed.page[k];
     const double offset = options.pages == PageLayout::udim ? static_cast<double>(page) : 0.0;
     for (std::size_t t = 0; t < chart.triangles.size(); ++t) {
@@ -32,7 +33,7 @@ void assign_corner_uvs(const UnfoldedPrimitive& member, const PackResult& packed
       out.page[face] = page;
       for (int j = 0; j < 3; ++j) {
         const VertexIndex local = chart.triangles[t][j];
-        Eigen::Vector2d uv = packed.placements[k].apply(member.world_scale * member.charts[c].uv.uv[local], packed.scale);
+        Eigen::Vector2d uv = packed.placements[k].apply(member.world_scale * charts[c].uv.uv[local], packed.scale);
         uv.y() = 1.0 - uv.y();
         uv.x() += offset;
         // Chart corners follow the face's corner order; match by welded vertex to be independent of it.
@@ -43,6 +44,37 @@ void assign_corner_uvs(const UnfoldedPrimitive& member, const PackResult& packed
       }
     }
   }
+}
+
+//! The members' charts packed together, and where each member's charts start.
+struct PackedMembers {
+  PackResult result;
+  std::vector<MemberRange> ranges;
+  bool halved = false;  //!< the members' halved charts were packed where they have them
+};
+
+Result<PackedMembers> pack_members(std::span<const UnfoldedPrimitive> members, bool halved,
+                                   const JobOptions& options, RunContext& run) {
+  PackedMembers out;
+  out.halved = halved;
+  std::vector<PackChart> charts;
+  for (const UnfoldedPrimitive& member : members) {
+    const std::vector<FlatChart>& flats = halved && member.halved ? *member.halved : member.charts;
+    out.ranges.push_back({charts.size(), flats.size()});
+    for (const FlatChart& flat : flats) {
+      PackChart c;
+      c.points.reserve(flat.uv.uv.size());
+      for (const Eigen::Vector2d& p : flat.uv.uv) c.points.push_back(member.world_scale * p);
+      c.triangles = flat.chart.triangles;
+      charts.push_back(std::move(c));
+    }
+  }
+  if (!charts.empty()) {
+    auto placed = pack(charts, options.pack, run);
+    if (!placed) return std::unexpected(placed.error());
+    out.result = std::move(*placed);
+  }
+  return out;
 }
 
 // Degenerate faces get all three corners at one UV point of a neighbouring chart: zero UV area, so they
@@ -73,42 +105,34 @@ Result<std::vector<PrimitiveAtlas>> pack_primitives(std::span<const UnfoldedPrim
                                                     StageTimes& times) {
   const auto start = std::chrono::steady_clock::now();
   run.progress("pack", 0.0);
-  std::vector<PackChart> charts;
-  std::vector<MemberRange> ranges;
-  for (const UnfoldedPrimitive& member : members) {
-    ranges.push_back({charts.size(), member.charts.size()});
-    for (const FlatChart& flat : member.charts) {
-      PackChart c;
-      c.points.reserve(flat.uv.uv.size());
-      for (const Eigen::Vector2d& p : flat.uv.uv) c.points.push_back(member.world_scale * p);
-      c.triangles = flat.chart.triangles;
-      charts.push_back(std::move(c));
-    }
-  }
-  PackResult packed;
-  if (!charts.empty()) {
-    auto placed = pack(charts, options.pack, run);
-    if (!placed) return std::unexpected(placed.error());
-    packed = std::move(*placed);
+  auto packed = pack_members(members, false, options, run);
+  if (!packed) return std::unexpected(packed.error());
+  const bool halved = std::any_of(members.begin(), members.end(), [](const auto& m) { return m.halved.has_value(); });
+  if (halved) {
+    auto tighter = pack_members(members, true, options, run);
+    if (!tighter) return std::unexpected(tighter.error());
+    if (tighter->result.efficiency > packed->result.efficiency) packed = std::move(tighter);
   }
   std::vector<PrimitiveAtlas> out(members.size());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t m = 0; m < members.size(); ++m) {
     const UnfoldedPrimitive& member = members[m];
     PrimitiveAtlas& atlas = out[m];
+    const std::vector<FlatChart>& charts = packed->halved && member.halved ? *member.halved : member.charts;
     atlas.repairs = member.repairs;
     atlas.gate = member.gate;
-    atlas.pages = packed.pages;
+    if (&charts != &member.charts) atlas.gate.halved = member.halved_charts, atlas.gate.charts_final = charts.size();
+    atlas.pages = packed->result.pages;
     atlas.uv.corner_uv.assign(3 * member.mesh->triangles.size(), Eigen::Vector2d(nan, nan));
     atlas.page.assign(member.mesh->triangles.size(), 0);
     std::vector<Eigen::Vector2d> vertex_uv(member.topology.positions.size(), Eigen::Vector2d(nan, nan));
     std::vector<std::uint32_t> vertex_page(member.topology.positions.size(), 0);
-    assign_corner_uvs(member, packed, ranges[m], options.pack, atlas, vertex_uv, vertex_page);
+    assign_corner_uvs(member, charts, packed->result, packed->ranges[m], options.pack, atlas, vertex_uv, vertex_page);
     collapse_degenerate_faces(member.topology, options.pack, atlas, vertex_uv, vertex_page);
     // The file stores float32: round here so that the metrics measure exactly the UVs that are written.
     for (Eigen::Vector2d& uv : atlas.uv.corner_uv) uv = uv.cast<float>().cast<double>();
-    for (std::size_t c = 0; c < ranges[m].count; ++c)
-      atlas.charts_scaled_down += packed.placements[ranges[m].first + c].shrink < 1.0;
+    for (std::size_t c = 0; c < packed->ranges[m].count; ++c)
+      atlas.charts_scaled_down += packed->result.placements[packed->ranges[m].first + c].shrink < 1.0;
   }
   times.pack += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

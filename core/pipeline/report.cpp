@@ -37,6 +37,7 @@ json gate_json(std::span<const PrimitiveReport> primitives) {
     sum.fallback_slim += p.gate.fallback_slim;
     sum.fallback_lscm += p.gate.fallback_lscm;
     sum.planar += p.gate.planar;
+    sum.halved += p.gate.halved;
     sum.polish_shortened += p.gate.polish_shortened;
     sum.cones += p.gate.cones;
     sum.forced_seams.uv0 += p.gate.forced_seams.uv0;
@@ -50,7 +51,8 @@ json gate_json(std::span<const PrimitiveReport> primitives) {
           {"split_stretch", sum.split_stretch},       {"split_failed", sum.split_failed},
           {"split_long", sum.split_long},             {"merged", sum.merged},
           {"fallback_slim", sum.fallback_slim},       {"fallback_lscm", sum.fallback_lscm},
-          {"planar", sum.planar},                     {"polish_shortened", sum.polish_shortened},
+          {"planar", sum.planar},                     {"halved", sum.halved},
+          {"polish_shortened", sum.polish_shortened},
           {"cones", sum.cones},
           {"forced_seams", {{"uv0", sum.forced_seams.uv0}, {"normals", sum.forced_seams.normals}}},
           {"solver_iterations", sum.solver_iterations}, {"solver_iterations_max", sum.solver_iterations_max},

@@ -49,7 +49,8 @@ std::vector<std::uint8_t> join_coplanar_charts(const Topology& topology, std::ve
   std::vector<Group> groups = chart_groups(topology, chart_of, chart_count, max_angle);
   std::vector<std::uint32_t> parent(chart_count);
   std::iota(parent.begin(), parent.end(), 0u);
-  std::vector<std::uint8_t> joined(chart_count, 0);
+  std::vector<std::uint8_t> planar(chart_count, 0);
+  for (std::uint32_t c = 0; c < chart_count; ++c) planar[c] = groups[c].planar;
   for (FaceIndex f = 0; f < chart_of.size(); ++f) {  // edges in face order: the same joins every run
     if (chart_of[f] == kNone || !groups[chart_of[f]].planar) continue;
     for (FaceIndex g : topology.neighbor[f]) {
@@ -66,12 +67,11 @@ std::vector<std::uint8_t> join_coplanar_charts(const Topology& topology, std::ve
       parent[b] = a;
       groups[a].normal_sum += groups[b].normal_sum;
       groups[a].spread = spread;
-      joined[a] = 1;
     }
   }
   for (FaceIndex& c : chart_of)
     if (c != kNone) c = find(parent, c);
-  return joined;
+  return planar;
 }
 
 }  // namespace unfold

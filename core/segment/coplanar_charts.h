@@ -14,7 +14,7 @@ namespace unfold {
 //! chart_of: per face, its chart id (kNone for degenerate faces); ids below chart_count. Charts that are
 //! planar (every face within max_degrees of the chart's area-weighted mean normal) and share an edge are
 //! given one id when the joined chart stays planar in that sense. Returns, per chart id, 1 when the chart
-//! with that id took in others.
+//! with that id is planar.
 std::vector<std::uint8_t> join_coplanar_charts(const Topology& topology, std::vector<FaceIndex>& chart_of,
                                                std::uint32_t chart_count, double max_degrees);
 

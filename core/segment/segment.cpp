@@ -186,15 +186,15 @@ Atlas to_atlas(const std::vector<FaceIndex>& chart_of, std::uint32_t count) {
   return atlas;
 }
 
-// The cuts of the joined charts that are not discs (see Atlas::cuts); `joined` is indexed by the ids of
-// chart_of, the atlas's charts by first appearance.
-Status cut_joined_charts(const Topology& topology, const std::vector<FaceIndex>& chart_of,
-                         const std::vector<std::uint8_t>& joined, const SegmentOptions& options, Atlas& atlas,
+// The cuts of the planar charts that are not discs (see Atlas::cuts); `planar` is indexed
+// by the ids of chart_of, the atlas's charts by first appearance.
+Status cut_planar_charts(const Topology& topology, const std::vector<FaceIndex>& chart_of,
+                         const std::vector<std::uint8_t>& planar, const SegmentOptions& options, Atlas& atlas,
                          RunContext& run) {
-  if (joined.empty()) return {};
+  if (planar.empty()) return {};
   for (std::size_t c = 0; c < atlas.charts.size(); ++c) {
     const std::vector<FaceIndex>& faces = atlas.charts[c];
-    if (!joined[chart_of[faces.front()]] || is_disc(topology, faces)) continue;
+    if (!planar[chart_of[faces.front()]] || is_disc(topology, faces)) continue;
     auto cut = cut_to_disc(topology, faces, options.cones, run);
     if (!cut) return std::unexpected(cut.error());
     if (atlas.cuts.empty()) atlas.cuts.resize(atlas.charts.size());
@@ -229,6 +229,14 @@ Status merge_down_to_max_charts(const Topology& topology, const SegmentOptions& 
 
 }  // namespace
 
+Result<std::vector<std::uint32_t>> disc_cut(const Topology& topology, std::span<const FaceIndex> faces,
+                                            RunContext& run) {
+  if (is_disc(topology, faces)) return std::vector<std::uint32_t>{};
+  auto cut = cut_to_disc(topology, faces, SegmentOptions{}.cones, run);
+  if (!cut) return std::unexpected(cut.error());
+  return std::move(cut->half_edges);
+}
+
 Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, RunContext& run) {
   UNFOLD_RETURN_IF_ERROR(check_options(options));
   UNFOLD_RETURN_IF_ERROR(check_topology(topology));
@@ -238,12 +246,12 @@ Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, R
   UNFOLD_RETURN_IF_ERROR(absorb_small_charts(topology, options, grower.chart_of(), grower.count(), run));
   UNFOLD_RETURN_IF_ERROR(merge_down_to_max_charts(topology, options, grower.chart_of(), grower.count(), run));
   UNFOLD_RETURN_IF_ERROR(smooth_boundaries(topology, options, grower.chart_of(), grower.count(), run));
-  std::vector<std::uint8_t> joined;
+  std::vector<std::uint8_t> planar;
   if (options.coplanar_degrees > 0.0)
-    joined = join_coplanar_charts(topology, grower.chart_of(), grower.count(), options.coplanar_degrees);
+    planar = join_coplanar_charts(topology, grower.chart_of(), grower.count(), options.coplanar_degrees);
   UNFOLD_RETURN_IF_ERROR(run.check());  // a cancel during the last stretch of work still wins
   Atlas atlas = to_atlas(grower.chart_of(), grower.count());
-  UNFOLD_RETURN_IF_ERROR(cut_joined_charts(topology, grower.chart_of(), joined, options, atlas, run));
+  UNFOLD_RETURN_IF_ERROR(cut_planar_charts(topology, grower.chart_of(), planar, options, atlas, run));
   run.progress("segment", 1.0);
   return atlas;
 }

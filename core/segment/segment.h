@@ -2,6 +2,7 @@
 //! Segmentation: cut a mesh into charts that are topological discs.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -84,5 +85,17 @@ Chart make_chart(const Topology& topology, std::span<const FaceIndex> faces);
 Chart make_chart(const Topology& topology, std::span<const FaceIndex> faces, std::span<const std::uint32_t> cut);
 
 bool is_disc(const Topology& topology, std::span<const FaceIndex> faces);
+
+//! The seams (half-edges as in Atlas::cuts) that make `faces` a disc: empty when they are one. `faces`:
+//! connected through topology.neighbor, sorted, no degenerate face.
+Result<std::vector<std::uint32_t>> disc_cut(const Topology& topology, std::span<const FaceIndex> faces,
+                                            RunContext& run);
+
+//! A planar chart's faces (sorted) split across the middle of the long side of the chart's minimum-area box
+//! in its plane, as connected parts, each sorted, in order of their first face. Nothing when the box is
+//! longer than max_aspect times its width, or when a side would be empty.
+std::optional<std::vector<std::vector<FaceIndex>>> halve_planar_chart(const Topology& topology,
+                                                                      std::span<const FaceIndex> faces,
+                                                                      double max_aspect);
 
 }  // namespace unfold

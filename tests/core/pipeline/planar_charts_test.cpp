@@ -1,5 +1,6 @@
 // Planar charts through the atlas builder: projected instead of unfolded, coplanar pieces joined, and a
 // joined chart's cut invisible in the texture (both sides on the same UVs).
+#include <cmath>
 #include <map>
 
 #include <gtest/gtest.h>
@@ -64,6 +65,30 @@ TEST(PlanarCharts, CubeSidesAreProjected) {
 TEST(PlanarCharts, CurvedChartsAreUnfoldedByTheMethod) {
   const PrimitiveAtlas atlas = atlas_of(fixtures::hemisphere(12, 24));
   EXPECT_EQ(atlas.gate.planar, 0u);
+}
+
+// UV area of the atlas in the unit square (its packing efficiency).
+double uv_area(const PrimitiveAtlas& atlas) {
+  double area = 0.0;
+  for (std::size_t t = 0; 3 * t + 2 < atlas.uv.corner_uv.size(); ++t) {
+    const Eigen::Vector2d a = atlas.uv.corner_uv[3 * t + 1] - atlas.uv.corner_uv[3 * t];
+    const Eigen::Vector2d b = atlas.uv.corner_uv[3 * t + 2] - atlas.uv.corner_uv[3 * t];
+    area += 0.5 * std::abs(a.x() * b.y() - a.y() * b.x());
+  }
+  return area;
+}
+
+// A square plate 2 x 2 x 0.1: its two sides hold 45% of the area each, and side by side they would fill at
+// most half of the square (plus the thin walls). Halved, they stack into 1.5 x 1.5 sides' worth.
+TEST(PlanarCharts, APlatesTwoSidesAreHalvedWhenTheyPackTighter) {
+  TriangleMesh plate = fixtures::cube(4);
+  for (Eigen::Vector3d& p : plate.positions) p.z() *= 0.05;
+  const PrimitiveAtlas atlas = atlas_of(plate);
+  EXPECT_EQ(atlas.gate.halved, 2u);
+  EXPECT_EQ(atlas.gate.charts_final, 8u);
+  EXPECT_GT(uv_area(atlas), 0.62);
+  // A cube's sides hold a sixth each: nothing to halve.
+  EXPECT_EQ(atlas_of(fixtures::cube(4)).gate.halved, 0u);
 }
 
 }  // namespace
