@@ -6,36 +6,7 @@
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 
-function glb(positions, normals, indices) {
-  const pos = new Float32Array(positions), nrm = new Float32Array(normals), idx = new Uint32Array(indices);
-  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
-  pos.forEach((v, i) => { min[i % 3] = Math.min(min[i % 3], v); max[i % 3] = Math.max(max[i % 3], v); });
-  const bin = Buffer.concat([Buffer.from(pos.buffer), Buffer.from(nrm.buffer), Buffer.from(idx.buffer)]);
-  const json = {
-    asset: { version: '2.0', generator: 'unfold cad-meshes.mjs' },
-    scene: 0, scenes: [{ nodes: [0] }], nodes: [{ mesh: 0 }],
-    meshes: [{ primitives: [{ attributes: { POSITION: 0, NORMAL: 1 }, indices: 2, mode: 4 }] }],
-    buffers: [{ byteLength: bin.length }],
-    bufferViews: [
-      { buffer: 0, byteOffset: 0, byteLength: pos.byteLength, target: 34962 },
-      { buffer: 0, byteOffset: pos.byteLength, byteLength: nrm.byteLength, target: 34962 },
-      { buffer: 0, byteOffset: pos.byteLength + nrm.byteLength, byteLength: idx.byteLength, target: 34963 },
-    ],
-    accessors: [
-      { bufferView: 0, componentType: 5126, count: pos.length / 3, type: 'VEC3', min, max },
-      { bufferView: 1, componentType: 5126, count: nrm.length / 3, type: 'VEC3' },
-      { bufferView: 2, componentType: 5125, count: idx.length, type: 'SCALAR' },
-    ],
-  };
-  let text = Buffer.from(JSON.stringify(json));
-  text = Buffer.concat([text, Buffer.alloc((4 - (text.length % 4)) % 4, 0x20)]);
-  const header = Buffer.alloc(12), jh = Buffer.alloc(8), bh = Buffer.alloc(8);
-  header.writeUInt32LE(0x46546c67, 0); header.writeUInt32LE(2, 4);
-  header.writeUInt32LE(12 + 8 + text.length + 8 + bin.length, 8);
-  jh.writeUInt32LE(text.length, 0); jh.writeUInt32LE(0x4e4f534a, 4);
-  bh.writeUInt32LE(bin.length, 0); bh.writeUInt32LE(0x004e4942, 4);
-  return Buffer.concat([header, jh, text, bh, bin]);
-}
+import { glb } from './glb.mjs';
 
 // A mesh under construction: points are shared by index, triangles counter-clockwise seen from outside.
 class Builder {
@@ -75,7 +46,7 @@ function finish(b, angle = 30) {
       indices.push(seen.get(key));
     }
   });
-  return glb(positions, normals, indices);
+  return glb('unfold cad-meshes.mjs', { POSITION: positions, NORMAL: normals }, indices);
 }
 
 // A closed profile (r, z) around the z axis, counter-clockwise in the (r, z) plane, swept by `segments`; rows

@@ -6,34 +6,7 @@
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 
-function glb(positions, indices) {
-  const pos = new Float32Array(positions), idx = new Uint32Array(indices);
-  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
-  pos.forEach((v, i) => { min[i % 3] = Math.min(min[i % 3], v); max[i % 3] = Math.max(max[i % 3], v); });
-  const bin = Buffer.concat([Buffer.from(pos.buffer), Buffer.from(idx.buffer)]);
-  const json = {
-    asset: { version: '2.0', generator: 'unfold disc-meshes.mjs' },
-    scene: 0, scenes: [{ nodes: [0] }], nodes: [{ mesh: 0 }],
-    meshes: [{ primitives: [{ attributes: { POSITION: 0 }, indices: 1, mode: 4 }] }],
-    buffers: [{ byteLength: bin.length }],
-    bufferViews: [
-      { buffer: 0, byteOffset: 0, byteLength: pos.byteLength, target: 34962 },
-      { buffer: 0, byteOffset: pos.byteLength, byteLength: idx.byteLength, target: 34963 },
-    ],
-    accessors: [
-      { bufferView: 0, componentType: 5126, count: pos.length / 3, type: 'VEC3', min, max },
-      { bufferView: 1, componentType: 5125, count: idx.length, type: 'SCALAR' },
-    ],
-  };
-  let text = Buffer.from(JSON.stringify(json));
-  text = Buffer.concat([text, Buffer.alloc((4 - (text.length % 4)) % 4, 0x20)]);
-  const header = Buffer.alloc(12), jh = Buffer.alloc(8), bh = Buffer.alloc(8);
-  header.writeUInt32LE(0x46546c67, 0); header.writeUInt32LE(2, 4);
-  header.writeUInt32LE(12 + 8 + text.length + 8 + bin.length, 8);
-  jh.writeUInt32LE(text.length, 0); jh.writeUInt32LE(0x4e4f534a, 4);
-  bh.writeUInt32LE(bin.length, 0); bh.writeUInt32LE(0x004e4942, 4);
-  return Buffer.concat([header, jh, text, bh, bin]);
-}
+import { glb } from './glb.mjs';
 
 // A deterministic value in [-1, 1) from an integer.
 function hash(i) {
@@ -87,6 +60,6 @@ const chosen = process.argv.includes('--million')
   ? { bump_1m: grid(708, (x, y) => [x, y, 0.5 * Math.exp(-2 * (x * x + y * y)) + 0.05 * Math.sin(4 * x) * Math.cos(3 * y)]) }
   : meshes;
 for (const [name, [p, i]] of Object.entries(chosen)) {
-  writeFileSync(join(out, `${name}.glb`), glb(p, i));
+  writeFileSync(join(out, `${name}.glb`), glb('unfold disc-meshes.mjs', { POSITION: p }, i));
   console.log(`${name}.glb ${i.length / 3} triangles`);
 }
