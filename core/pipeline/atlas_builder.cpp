@@ -209,15 +209,17 @@ ChartOutcome flatten_one(const Topology& topology, PendingChart pending, const M
   Chart chart = cut ? make_chart(topology, faces, *cut) : make_chart(topology, faces);
   const auto* polish = std::get_if<HybridOptions>(&method);
   const bool judge = !cut && judge_distortion;
-  // A planar chart is laid flat exactly by projection, which is what a free-boundary method would converge to.
+  // A planar chart is laid flat exactly by projection, which is what a free-boundary method would converge
+  // to.
   std::optional<ChartUv> projected = fixes_boundary(method) ? std::nullopt : project_planar(chart);
   if (projected) {
     ++outcome.counts.planar;
     polish = nullptr;
   }
-  auto [uv, failure] = projected ? std::pair<Result<ChartUv>, std::uint64_t*>{std::move(*projected), nullptr}
-                       : polish  ? gated_hybrid(chart, *polish, max_stretch, judge, run, outcome.counts)
-                                 : std::pair<Result<ChartUv>, std::uint64_t*>{parameterize(chart, method, run), nullptr};
+  auto [uv, failure] =
+      projected ? std::pair<Result<ChartUv>, std::uint64_t*>{std::move(*projected), nullptr}
+      : polish  ? gated_hybrid(chart, *polish, max_stretch, judge, run, outcome.counts)
+                : std::pair<Result<ChartUv>, std::uint64_t*>{parameterize(chart, method, run), nullptr};
   if (!uv && (uv.error().code == Errc::cancelled || uv.error().code == Errc::timeout)) {
     outcome.error = uv.error();
     return outcome;
@@ -309,7 +311,8 @@ Result<std::vector<FlatChart>> flatten_charts(const Topology& topology, Atlas at
     // Segmentation `none` gives every chart a cut, empty for discs (it also marks the chart as a whole
     // component); `grow` only the joined coplanar charts that need one.
     const bool whole = options.segment.mode == SegmentationMode::none;
-    if (!atlas.cuts.empty() && (whole || !atlas.cuts[c].empty())) wave.back().second.cut = std::move(atlas.cuts[c]);
+    if (!atlas.cuts.empty() && (whole || !atlas.cuts[c].empty()))
+      wave.back().second.cut = std::move(atlas.cuts[c]);
   }
   UnfoldProgress progress(run, static_cast<double>(topology.faces.size()));
   RunContext quiet = run.without_progress();  // concurrent methods' sub-stage reports would interleave
@@ -374,7 +377,8 @@ std::vector<FlatChart> cut_long_charts(std::vector<FlatChart> charts, double max
       const Eigen::Vector2d a = flat.uv.uv[t[0]], b = flat.uv.uv[t[1]], c = flat.uv.uv[t[2]];
       area += 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
     }
-  const LongChartOptions cut{.max_aspect = max_aspect, .min_length = kLongChartLength * std::sqrt(area),
+  const LongChartOptions cut{.max_aspect = max_aspect,
+                             .min_length = kLongChartLength * std::sqrt(area),
                              .rectangle_min_length = std::sqrt(area)};
   std::vector<FlatChart> out;
   out.reserve(charts.size());

@@ -20,8 +20,9 @@ struct MemberRange {
 // Writes the packed chart UVs to the corners of their faces (glTF v axis pointing down), each page shifted by
 // its index in u with pages "udim".
 void assign_corner_uvs(const UnfoldedPrimitive& member, const std::vector<FlatChart>& charts,
-                       const PackResult& packed, MemberRange range, const PackOptions& options, PrimitiveAtlas& out,
-                       std::vector<Eigen::Vector2d>& vertex_uv, std::vector<std::uint32_t>& vertex_page) {
+                       const PackResult& packed, MemberRange range, const PackOptions& options,
+                       PrimitiveAtlas& out, std::vector<Eigen::Vector2d>& vertex_uv,
+                       std::vector<std::uint32_t>& vertex_page) {
   const Topology& topology = member.topology;
   for (std::size_t c = 0; c < range.count; ++c) {
     const std::size_t k = range.first + c;
@@ -33,7 +34,8 @@ void assign_corner_uvs(const UnfoldedPrimitive& member, const std::vector<FlatCh
       out.page[face] = page;
       for (int j = 0; j < 3; ++j) {
         const VertexIndex local = chart.triangles[t][j];
-        Eigen::Vector2d uv = packed.placements[k].apply(member.world_scale * charts[c].uv.uv[local], packed.scale);
+        Eigen::Vector2d uv =
+            packed.placements[k].apply(member.world_scale * charts[c].uv.uv[local], packed.scale);
         uv.y() = 1.0 - uv.y();
         uv.x() += offset;
         // Chart corners follow the face's corner order; match by welded vertex to be independent of it.
@@ -107,7 +109,8 @@ Result<std::vector<PrimitiveAtlas>> pack_primitives(std::span<const UnfoldedPrim
   run.progress("pack", 0.0);
   auto packed = pack_members(members, false, options, run);
   if (!packed) return std::unexpected(packed.error());
-  const bool halved = std::any_of(members.begin(), members.end(), [](const auto& m) { return m.halved.has_value(); });
+  const bool halved =
+      std::any_of(members.begin(), members.end(), [](const auto& m) { return m.halved.has_value(); });
   if (halved) {
     auto tighter = pack_members(members, true, options, run);
     if (!tighter) return std::unexpected(tighter.error());
@@ -121,13 +124,15 @@ Result<std::vector<PrimitiveAtlas>> pack_primitives(std::span<const UnfoldedPrim
     const std::vector<FlatChart>& charts = packed->halved && member.halved ? *member.halved : member.charts;
     atlas.repairs = member.repairs;
     atlas.gate = member.gate;
-    if (&charts != &member.charts) atlas.gate.halved = member.halved_charts, atlas.gate.charts_final = charts.size();
+    if (&charts != &member.charts)
+      atlas.gate.halved = member.halved_charts, atlas.gate.charts_final = charts.size();
     atlas.pages = packed->result.pages;
     atlas.uv.corner_uv.assign(3 * member.mesh->triangles.size(), Eigen::Vector2d(nan, nan));
     atlas.page.assign(member.mesh->triangles.size(), 0);
     std::vector<Eigen::Vector2d> vertex_uv(member.topology.positions.size(), Eigen::Vector2d(nan, nan));
     std::vector<std::uint32_t> vertex_page(member.topology.positions.size(), 0);
-    assign_corner_uvs(member, charts, packed->result, packed->ranges[m], options.pack, atlas, vertex_uv, vertex_page);
+    assign_corner_uvs(member, charts, packed->result, packed->ranges[m], options.pack, atlas, vertex_uv,
+                      vertex_page);
     collapse_degenerate_faces(member.topology, options.pack, atlas, vertex_uv, vertex_page);
     // The file stores float32: round here so that the metrics measure exactly the UVs that are written.
     for (Eigen::Vector2d& uv : atlas.uv.corner_uv) uv = uv.cast<float>().cast<double>();

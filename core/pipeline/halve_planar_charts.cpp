@@ -32,7 +32,8 @@ Result<std::optional<std::vector<FlatChart>>> halves_of(const Topology& topology
     if (!cut) return std::unexpected(cut.error());
     Chart chart = cut->empty() ? make_chart(topology, part) : make_chart(topology, part, *cut);
     std::optional<ChartUv> uv = project_planar(chart);
-    if (!uv) return std::optional<std::vector<FlatChart>>{};  // a part that leans out of tolerance: keep whole
+    if (!uv)
+      return std::optional<std::vector<FlatChart>>{};  // a part that leans out of tolerance: keep whole
     out.push_back(FlatChart{std::move(chart), std::move(*uv)});
   }
   return std::optional<std::vector<FlatChart>>{std::move(out)};
@@ -55,7 +56,8 @@ Result<std::optional<HalvedCharts>> halve_dominant_planes(const Topology& topolo
       if (!halved) return std::unexpected(halved.error());
       halves = std::move(*halved);
     }
-    if (halves && !out) out.emplace().charts.assign(charts.begin(), charts.begin() + static_cast<std::ptrdiff_t>(c));
+    if (halves && !out)
+      out.emplace().charts.assign(charts.begin(), charts.begin() + static_cast<std::ptrdiff_t>(c));
     if (!out) continue;
     if (!halves) {
       out->charts.push_back(charts[c]);

@@ -33,12 +33,13 @@ struct LongChartOptions {
 double min_box_aspect(const std::vector<Eigen::Vector2d>& points);
 
 //! The pieces of a flattened chart: the chart itself (one element) when its aspect is within
-//! options.max_aspect or it is no longer than options.min_length (rectangle_min_length for a rectangle), else two or more pieces cut across the long axis of its minimum-area box. A face goes
-//! to the band its UV centroid projects into, and each band's edge-connected components become pieces, so
-//! every face is in exactly one piece and each keeps its UVs exactly (no re-solve; a flat strip stays flip-
-//! and overlap-free). Pieces much longer than sqrt(A) (bands across a curved strip) are cut again. The chart is kept whole when some piece would not
-//! be a topological disc. Pieces are ordered by band, then by their first triangle; their vertices and
-//! triangles keep the chart's order.
+//! options.max_aspect or it is no longer than options.min_length (rectangle_min_length for a rectangle), else
+//! two or more pieces cut across the long axis of its minimum-area box. A face goes to the band its UV
+//! centroid projects into, and each band's edge-connected components become pieces, so every face is in
+//! exactly one piece and each keeps its UVs exactly (no re-solve; a flat strip stays flip- and overlap-free).
+//! Pieces much longer than sqrt(A) (bands across a curved strip) are cut again. The chart is kept whole when
+//! some piece would not be a topological disc. Pieces are ordered by band, then by their first triangle;
+//! their vertices and triangles keep the chart's order.
 std::vector<FlatChart> split_long_chart(const FlatChart& flat, const LongChartOptions& options);
 
 }  // namespace unfold

@@ -35,7 +35,8 @@ std::vector<Group> chart_groups(const Topology& topology, const std::vector<Face
   for (FaceIndex f = 0; f < chart_of.size(); ++f) {
     if (chart_of[f] == kNone) continue;
     Group& g = groups[chart_of[f]];
-    g.spread = g.normal_sum.norm() > 0.0 ? std::max(g.spread, angle_between(topology.normals[f], g.mean())) : std::numbers::pi;
+    g.spread = g.normal_sum.norm() > 0.0 ? std::max(g.spread, angle_between(topology.normals[f], g.mean()))
+                                         : std::numbers::pi;
   }
   for (Group& g : groups) g.planar = g.normal_sum.norm() > 0.0 && g.spread <= max_angle;
   return groups;

@@ -1,8 +1,9 @@
 #pragma once
 //! Joining coplanar charts (internal header of segment). Region growing keeps every chart a disc, so a flat
-//! face with holes (a CAD plate, a nut's end face, a floor around pillars) comes out as several charts. Joined
-//! into one and cut to a disc, it is laid flat by projection (param/planar_projection.h) with the two sides of
-//! each cut on the same UVs: fewer charts, no visible seam, and the holes' texels free for other charts.
+//! face with holes (a CAD plate, a nut's end face, a floor around pillars) comes out as several charts.
+//! Joined into one and cut to a disc, it is laid flat by projection (param/planar_projection.h) with the two
+//! sides of each cut on the same UVs: fewer charts, no visible seam, and the holes' texels free for other
+//! charts.
 
 #include <cstdint>
 #include <vector>

@@ -25,9 +25,12 @@ std::optional<std::vector<std::uint8_t>> sides_of(const Topology& topology, std:
   const Eigen::Vector3d u = n.cross(Eigen::Vector3d::Unit(axis)).normalized(), v = n.cross(u);
   std::vector<Eigen::Vector2d> points;  // three per face
   for (FaceIndex f : faces)
-    for (VertexIndex p : topology.faces[f]) points.emplace_back(topology.positions[p].dot(u), topology.positions[p].dot(v));
+    for (VertexIndex p : topology.faces[f])
+      points.emplace_back(topology.positions[p].dot(u), topology.positions[p].dot(v));
   const double turn = min_area_rotation(points), cs = std::cos(turn), sn = std::sin(turn);
-  const auto along = [&](const Eigen::Vector2d& p) { return cs * p.x() - sn * p.y(); };  // the box's long side
+  const auto along = [&](const Eigen::Vector2d& p) {
+    return cs * p.x() - sn * p.y();
+  };  // the box's long side
   const auto across = [&](const Eigen::Vector2d& p) { return sn * p.x() + cs * p.y(); };
   double lo = INFINITY, hi = -INFINITY, bottom = INFINITY, top = -INFINITY;
   for (const Eigen::Vector2d& p : points) {
@@ -48,7 +51,8 @@ std::optional<std::vector<std::vector<FaceIndex>>> halve_planar_chart(const Topo
                                                                       std::span<const FaceIndex> faces,
                                                                       double max_aspect) {
   const auto side = sides_of(topology, faces, max_aspect);
-  if (!side || std::count(side->begin(), side->end(), 1) == 0 || std::count(side->begin(), side->end(), 0) == 0)
+  if (!side || std::count(side->begin(), side->end(), 1) == 0 ||
+      std::count(side->begin(), side->end(), 0) == 0)
     return std::nullopt;
   const auto local = [&](FaceIndex f) {
     const auto it = std::lower_bound(faces.begin(), faces.end(), f);

@@ -55,14 +55,14 @@ struct Atlas {
   std::uint64_t cones = 0;  //!< cone vertices placed by mode `none`
 };
 
-//! Region growing by normal deviation from seeds (the lowest-index free face), in order of angle to the chart's
-//! mean normal plus compactness * distance to the seed; each chart grows only by moves that keep it a disc
-//! (see disc_rule.h) and never across a hard edge. Charts smaller than small_chart_faces are then dissolved
-//! into their neighbours under the same rules (with max_normal_deviation relaxed by 35 degrees), and the
-//! boundary teeth that growth leaves on noisy surfaces are worn away (a face sharing two edges with another
-//! chart moves there when both stay discs; see smooth_boundaries.h). Last, coplanar charts are joined; a
-//! joined chart that is not a disc gets the cut that makes it one in Atlas::cuts (empty entries for the
-//! other charts, and no entries at all when no chart needs a cut). Polls run.check() every few thousand
+//! Region growing by normal deviation from seeds (the lowest-index free face), in order of angle to the
+//! chart's mean normal plus compactness * distance to the seed; each chart grows only by moves that keep it a
+//! disc (see disc_rule.h) and never across a hard edge. Charts smaller than small_chart_faces are then
+//! dissolved into their neighbours under the same rules (with max_normal_deviation relaxed by 35 degrees),
+//! and the boundary teeth that growth leaves on noisy surfaces are worn away (a face sharing two edges with
+//! another chart moves there when both stay discs; see smooth_boundaries.h). Last, coplanar charts are
+//! joined; a joined chart that is not a disc gets the cut that makes it one in Atlas::cuts (empty entries for
+//! the other charts, and no entries at all when no chart needs a cut). Polls run.check() every few thousand
 //! faces of work and reports progress at each poll.
 //! With mode `none`: one chart per connected component (faces linked through topology.neighbor, ordered by
 //! their smallest face), each with the cut that makes it a disc; Atlas::cuts then has one entry per chart.

@@ -9,32 +9,25 @@
 #include <gtest/gtest.h>
 
 #include "support/fixtures.h"
+#include "unfold_test_meshes.h"
 
 namespace unfold {
 namespace {
 
-Chart chart_of(const TriangleMesh& mesh) {
-  Chart chart;
-  chart.positions = mesh.positions;
-  chart.triangles = mesh.triangles;
-  return chart;
-}
-
-double signed_area2(const std::vector<Eigen::Vector2d>& uv, const Triangle& t) {
-  const Eigen::Vector2d u = uv[t[1]] - uv[t[0]], v = uv[t[2]] - uv[t[0]];
-  return u.x() * v.y() - u.y() * v.x();
-}
+using test_meshes::signed_area;
+using test_meshes::to_chart;
 
 TEST(PlanarProjection, TiltedPlaneKeepsEveryLengthAndWinding) {
-  Chart chart = chart_of(fixtures::grid_plane(7, 5, 2.0, 1.0));
-  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
+  Chart chart = to_chart(fixtures::grid_plane(7, 5, 2.0, 1.0));
+  const Eigen::Matrix3d turn =
+      (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
   for (Eigen::Vector3d& p : chart.positions) p = turn * p + Eigen::Vector3d(5, -3, 2);
   ASSERT_TRUE(is_planar(chart));
   const auto uv = project_planar(chart);
   ASSERT_TRUE(uv.has_value());
   ASSERT_EQ(uv->uv.size(), chart.positions.size());
   for (const Triangle& t : chart.triangles) {
-    EXPECT_GT(signed_area2(uv->uv, t), 0.0);
+    EXPECT_GT(signed_area(uv->uv, t), 0.0);
     for (int k = 0; k < 3; ++k) {
       const VertexIndex a = t[k], b = t[(k + 1) % 3];
       EXPECT_NEAR((uv->uv[a] - uv->uv[b]).norm(), (chart.positions[a] - chart.positions[b]).norm(), 1e-12);
@@ -43,19 +36,19 @@ TEST(PlanarProjection, TiltedPlaneKeepsEveryLengthAndWinding) {
 }
 
 TEST(PlanarProjection, WindingFollowsTheTriangles) {
-  Chart chart = chart_of(fixtures::grid_plane(3, 3));
+  Chart chart = to_chart(fixtures::grid_plane(3, 3));
   for (Triangle& t : chart.triangles) std::swap(t[1], t[2]);  // now clockwise seen from +z
   const auto uv = project_planar(chart);
   ASSERT_TRUE(uv.has_value());
-  for (const Triangle& t : chart.triangles) EXPECT_GT(signed_area2(uv->uv, t), 0.0);
+  for (const Triangle& t : chart.triangles) EXPECT_GT(signed_area(uv->uv, t), 0.0);
 }
 
 TEST(PlanarProjection, BentChartsAreNotPlanar) {
-  Chart bent = chart_of(fixtures::cylinder_patch(8, 4, 1.0, 0.5, 1.0));
+  Chart bent = to_chart(fixtures::cylinder_patch(8, 4, 1.0, 0.5, 1.0));
   EXPECT_FALSE(is_planar(bent));
   EXPECT_FALSE(project_planar(bent).has_value());
   // A tilt of a degree is not planar at the default tolerance, but is at two degrees.
-  Chart tilted = chart_of(fixtures::grid_plane(2, 1, 2.0, 1.0));
+  Chart tilted = to_chart(fixtures::grid_plane(2, 1, 2.0, 1.0));
   for (Eigen::Vector3d& p : tilted.positions)
     if (p.x() > 1.5) p.z() = std::tan(2.0 * std::numbers::pi / 180.0) * (p.x() - 1.0);
   EXPECT_FALSE(is_planar(tilted));

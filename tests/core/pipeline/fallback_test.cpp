@@ -45,7 +45,8 @@ TEST(Fallback, FlippedChartsAreRescuedOrSplitAndNothingFlips) {
 TEST(Fallback, ChartsTheMethodCannotUnfoldGoToLscm) {
   const double width = 1e-7, fold = 0.8;
   TriangleMesh mesh;
-  mesh.positions = {{0, 0, 0}, {1, 0, 0}, {0.5, width, 0}, {0.5, -width * std::cos(fold), width * std::sin(fold)}};
+  mesh.positions = {
+      {0, 0, 0}, {1, 0, 0}, {0.5, width, 0}, {0.5, -width * std::cos(fold), width * std::sin(fold)}};
   mesh.triangles = {{0, 1, 2}, {1, 0, 3}};
   for (const MethodOptions& method : {MethodOptions{BffOptions{}}, MethodOptions{LscmOptions{}}}) {
     JobOptions options;
@@ -62,7 +63,8 @@ TEST(Fallback, ChartsTheMethodCannotUnfoldGoToLscm) {
   }
 }
 
-// A needle triangle alone in its chart is planar: it is projected, whatever the method, and needs no fallback.
+// A needle triangle alone in its chart is planar: it is projected, whatever the method, and needs no
+// fallback.
 TEST(Fallback, PlanarChartsAreProjectedNotUnfolded) {
   UNFOLD_REQUIRE_CORPUS_FILE("assets/KenneyCakeBirthday.glb");
   const auto metrics = run_metrics("assets/KenneyCakeBirthday.glb", BffOptions{});

@@ -50,7 +50,8 @@ TEST(PlanarCharts, FlatRingIsOneChartWithNoVisibleSeam) {
     EXPECT_LT(a.x() * b.y() - a.y() * b.x(), 0.0) << t;  // v points down the image: CCW turns clockwise
     for (int k = 0; k < 3; ++k) {
       const double uv = (atlas.uv.corner_uv[3 * t + (k + 1) % 3] - atlas.uv.corner_uv[3 * t + k]).norm();
-      const double xyz = (ring.positions[ring.triangles[t][(k + 1) % 3]] - ring.positions[ring.triangles[t][k]]).norm();
+      const double xyz =
+          (ring.positions[ring.triangles[t][(k + 1) % 3]] - ring.positions[ring.triangles[t][k]]).norm();
       EXPECT_NEAR(uv, scale * xyz, 1e-6) << t;  // corner UVs are rounded to floats
     }
   }

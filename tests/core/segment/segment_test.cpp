@@ -104,24 +104,25 @@ TEST(Segment, CoplanarChartsAreJoinedAndCutToADisc) {
   EXPECT_TRUE(grown.cuts.empty());
 }
 
+std::vector<FaceIndex> all_faces(const Topology& topo) {
+  std::vector<FaceIndex> faces(topo.faces.size());
+  std::iota(faces.begin(), faces.end(), FaceIndex{0});
+  return faces;
+}
+
 TEST(Segment, PlanarChartsAreHalvedAcrossTheirLongSide) {
   const Topology square = build(fixtures::grid_plane(10, 10));
-  std::vector<FaceIndex> all(square.faces.size());
-  std::iota(all.begin(), all.end(), FaceIndex{0});
-  const auto halves = halve_planar_chart(square, all, 1.5);
+  const auto halves = halve_planar_chart(square, all_faces(square), 1.5);
   ASSERT_TRUE(halves.has_value());
   ASSERT_EQ(halves->size(), 2u);
   EXPECT_EQ((*halves)[0].size(), 100u);
   EXPECT_EQ((*halves)[1].size(), 100u);
   for (const auto& half : *halves) EXPECT_TRUE(is_disc(square, half));
   const Topology strip = build(fixtures::grid_plane(30, 10, 3.0, 1.0));
-  std::vector<FaceIndex> strip_faces(strip.faces.size());
-  std::iota(strip_faces.begin(), strip_faces.end(), FaceIndex{0});
-  EXPECT_FALSE(halve_planar_chart(strip, strip_faces, 1.5).has_value());  // 3:1, longer than 1.5:1
+  EXPECT_FALSE(halve_planar_chart(strip, all_faces(strip), 1.5).has_value());  // 3:1, longer than 1.5:1
   // A ring's halves are discs (U shapes): no cut needed.
   const Topology ring = build(fixtures::flat_ring(10, 4));
-  std::vector<FaceIndex> ring_faces(ring.faces.size());
-  std::iota(ring_faces.begin(), ring_faces.end(), FaceIndex{0});
+  const std::vector<FaceIndex> ring_faces = all_faces(ring);
   const auto ring_halves = halve_planar_chart(ring, ring_faces, 1.5);
   ASSERT_TRUE(ring_halves.has_value());
   ASSERT_EQ(ring_halves->size(), 2u);
