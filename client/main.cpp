@@ -1,10 +1,14 @@
 // unfold: the command-line client (submit to a server, or run locally).
+#include <cstddef>
 #include <cstdio>
 
 #include "client/cli_options.h"
 #include "client/commands.h"
+#include "common/heap_tuning.h"
 
 int main(int argc, char** argv) {
+  // One job and exit: keep everything freed for reuse (common/heap_tuning.h).
+  unfold::keep_freed_memory_for_reuse(std::size_t{2} << 30);
   auto command = unfold::cli::parse_command_line(argc, argv);
   if (!command) {
     std::fprintf(stderr, "unfold: %s\n", command.error().message.c_str());

@@ -6,17 +6,21 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstddef>
 #include <cstdio>
 #include <iostream>
 #include <string_view>
 #include <thread>
 #include <vector>
 
+#include "common/heap_tuning.h"
 #include "config.h"
 #include "pipeline/pipeline.h"
 #include "server.h"
 
 int main(int argc, char** argv) {
+  // Reuse freed memory, but give back what lies free beyond 512 MiB after a big job (common/heap_tuning.h).
+  unfold::keep_freed_memory_for_reuse(std::size_t{512} << 20);
   using namespace unfold::server;
   std::vector<std::string_view> args(argv + 1, argv + argc);
   auto command_line = parse_command_line(args, process_environment());

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "client/files.h"
+#include "common/heap_tuning.h"
 #include "pipeline/pipeline.h"
 #include "pool/thread_pool.h"
 
@@ -52,6 +53,7 @@ std::vector<std::size_t> parse_threads(const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  unfold::keep_freed_memory_for_reuse(std::size_t{2} << 30);  // as the CLI runs its jobs
   std::vector<std::filesystem::path> files;
   std::vector<std::size_t> threads{unfold::default_thread_count()};
   for (int i = 1; i < argc; ++i) {
