@@ -1,0 +1,1 @@
+unfold_add_test(unfold_common_test heap_tuning_test.cpp)
