@@ -113,8 +113,10 @@ Result<std::vector<PrimitiveAtlas>> pack_primitives(std::span<const UnfoldedPrim
       std::any_of(members.begin(), members.end(), [](const auto& m) { return m.halved.has_value(); });
   if (halved) {
     auto tighter = pack_members(members, true, options, run);
-    if (!tighter) return std::unexpected(tighter.error());
-    if (tighter->result.efficiency > packed->result.efficiency) packed = std::move(tighter);
+    // Only a stop ends the job here: a layout of halves that fails to pack just loses to the one we have.
+    if (!tighter && (tighter.error().code == Errc::cancelled || tighter.error().code == Errc::timeout))
+      return std::unexpected(tighter.error());
+    if (tighter && tighter->result.efficiency > packed->result.efficiency) packed = std::move(tighter);
   }
   std::vector<PrimitiveAtlas> out(members.size());
   const double nan = std::numeric_limits<double>::quiet_NaN();
