@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 
+#include "mesh/plane_basis.h"
+
 namespace unfold {
 namespace {
 
@@ -38,11 +40,7 @@ bool is_planar(const Chart& chart, double max_degrees) {
 std::optional<ChartUv> project_planar(const Chart& chart, double max_degrees) {
   if (!is_planar(chart, max_degrees)) return std::nullopt;
   const Eigen::Vector3d n = normal_sum(chart).normalized();
-  // A basis of the plane: the first axis across the normal's smallest component, so it is never degenerate.
-  int axis = 0;
-  for (int k = 1; k < 3; ++k)
-    if (std::abs(n[k]) < std::abs(n[axis])) axis = k;
-  const Eigen::Vector3d u = n.cross(Eigen::Vector3d::Unit(axis)).normalized(), v = n.cross(u);
+  const auto [u, v] = plane_basis(n);
   ChartUv out;
   out.uv.reserve(chart.positions.size());
   for (const Eigen::Vector3d& p : chart.positions) out.uv.emplace_back(p.dot(u), p.dot(v));

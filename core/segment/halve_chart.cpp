@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include "mesh/plane_basis.h"
 #include "pack/min_area_box.h"
 #include "segment/segment.h"
 
@@ -19,10 +20,7 @@ std::optional<std::vector<std::uint8_t>> sides_of(const Topology& topology, std:
   for (FaceIndex f : faces) n += topology.areas[f] * topology.normals[f];
   if (!(n.norm() > 0.0)) return std::nullopt;
   n.normalize();
-  int axis = 0;  // a basis of the plane across the normal's smallest component
-  for (int k = 1; k < 3; ++k)
-    if (std::abs(n[k]) < std::abs(n[axis])) axis = k;
-  const Eigen::Vector3d u = n.cross(Eigen::Vector3d::Unit(axis)).normalized(), v = n.cross(u);
+  const auto [u, v] = plane_basis(n);
   std::vector<Eigen::Vector2d> points;  // three per face
   for (FaceIndex f : faces)
     for (VertexIndex p : topology.faces[f])
