@@ -26,7 +26,7 @@ constexpr std::size_t kAllTurns = kAnyAngles + 2;  //!< with the minimum-area bo
 constexpr std::size_t kSearchedTurns = 4;  //!< of those, the turns with the smallest boxes are searched,
 constexpr std::size_t kAllTurnsCharts = 64;  //!< or all of them when there are at most this many charts
 constexpr double kScaleTolerance = 0.005;  //!< bisection stops at this relative gap
-constexpr std::size_t kBothOrdersCharts = 256;  //!< up to this many charts both ChartOrders are tried
+constexpr std::size_t kChallengedCharts = 256;  //!< up to this many charts challengers are tried
 constexpr double kChallengeStep = 0.01;  //!< both orders are tried this much above the best scale...
 constexpr int kMaxChallenges = 3;        //!< ... this many times at most,
 constexpr std::size_t kManyChallengesCharts = 128;  //!< or once above this many charts (each costs a layout)
@@ -227,15 +227,37 @@ PackResult finish(const Problem& p, double scale, const Layout& layout) {
   return out;
 }
 
-//! The charts' rotations and order (largest area first, ties by index) and the gaps of `options`.
 //! Which charts go first.
 enum class ChartOrder {
   box,   //!< largest minimum-area box first
   area,  //!< largest triangle area first
 };
 
+//! Which of its turns a chart may take. The lowest-top rule picks each chart's turn alone, so a rectangle
+//! lies flat because that is lowest, even where standing every one upright would fit one more to a row (hex
+//! nut: 4 side faces to a row lying, 5 standing; 0.618 -> 0.642).
+enum class TurnPreference {
+  any,      //!< every searched turn
+  upright,  //!< turns whose box is at least as tall as wide (every turn when none is)
+  lying,    //!< turns whose box is at least as wide as tall (every turn when none is)
+};
+
+//! The turns of `turns` that `preference` allows.
+std::vector<double> preferred_turns(const PackChart& chart, std::vector<double> turns,
+                                    TurnPreference preference) {
+  if (preference == TurnPreference::any) return turns;
+  std::vector<double> kept;
+  for (double turn : turns) {
+    const double height = turned_height(chart, turn),
+                 width = turned_height(chart, turn + std::numbers::pi / 2);
+    if (preference == TurnPreference::upright ? height >= width : width >= height) kept.push_back(turn);
+  }
+  return kept.empty() ? turns : kept;
+}
+
+//! The charts' rotations and order (`order`, ties by index) and the gaps of `options`.
 Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOptions& options,
-                             ChartOrder order = ChartOrder::box) {
+                             ChartOrder order = ChartOrder::box, TurnPreference turns = TurnPreference::any) {
   Problem p;
   p.charts = &charts;
   p.resolution = options.resolution;
@@ -253,9 +275,10 @@ Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOpt
   }
   // Few charts are searched at every turn: irregular shapes find gaps at angles their boxes do not suggest
   // (corpus scans with 6-40 charts pack 1-11 points tighter), and the cost stays small.
-  const std::size_t turns = charts.size() <= kAllTurnsCharts ? kAllTurns : kSearchedTurns;
+  const std::size_t searched = charts.size() <= kAllTurnsCharts ? kAllTurns : kSearchedTurns;
   for (std::size_t c = 0; c < charts.size(); ++c) {
-    p.rotations.push_back(rotations_of(charts[c], options.rotation, turns));
+    p.rotations.push_back(
+        preferred_turns(charts[c], rotations_of(charts[c], options.rotation, searched), turns));
     p.heights.emplace_back();
     for (double turn : p.rotations.back()) p.heights.back().push_back(turned_height(charts[c], turn));
   }
@@ -377,20 +400,29 @@ Result<std::optional<PackResult>> raster_pack_at(const Problem& p, double scale,
 Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackOptions& options, double start,
                                RunContext& run) {
   auto best = raster_pack_in_order(charts, options, start, ChartOrder::box, run);
-  if (!best || charts.size() > kBothOrdersCharts) return best;
-  // Which order wins depends on the charts' shapes: both orders challenge the layout one step of scale above
-  // it (the full search ran at half resolution), as long as one of them wins; above kManyChallengesCharts
-  // only once (armadillo, 193 charts: 0.606 -> 0.618 for 0.06 s; three times gave 0.630 for 0.35 s, most of
-  // the job). Each order's problem (outlines, turns) is made once, on its first challenge.
-  constexpr ChartOrder kOrders[] = {ChartOrder::box, ChartOrder::area};
-  std::optional<Problem> problems[std::size(kOrders)];
+  if (!best || charts.size() > kChallengedCharts) return best;
+  // Which order and turns win depends on the charts' shapes: each challenger lays the charts out one step of
+  // scale above the layout (the full search ran at half resolution), as long as one of them wins; above
+  // kManyChallengesCharts only once (armadillo, 193 charts: 0.606 -> 0.618 for 0.06 s; three times gave
+  // 0.630 for 0.35 s, most of the job). Each challenger's problem (outlines, turns) is made once, on its
+  // first challenge; turn preferences only where charts turn.
+  struct Challenger {
+    ChartOrder order;
+    TurnPreference turns;
+  };
+  constexpr Challenger kChallengers[] = {{ChartOrder::box, TurnPreference::any},
+                                         {ChartOrder::area, TurnPreference::any},
+                                         {ChartOrder::box, TurnPreference::upright},
+                                         {ChartOrder::box, TurnPreference::lying}};
+  const std::size_t challengers = options.rotation == PackRotation::none ? 2 : std::size(kChallengers);
+  std::optional<Problem> problems[std::size(kChallengers)];
   const int challenges = charts.size() > kManyChallengesCharts ? 1 : kMaxChallenges;
   for (int step = 0; step < challenges; ++step) {
     const double scale = best->scale * options.resolution * (1.0 + kChallengeStep);
     bool won = false;
-    for (std::size_t o = 0; o < std::size(kOrders); ++o) {
+    for (std::size_t o = 0; o < challengers; ++o) {
       if (!problems[o]) {
-        auto problem = make_problem(charts, options, kOrders[o]);
+        auto problem = make_problem(charts, options, kChallengers[o].order, kChallengers[o].turns);
         if (!problem) return std::unexpected(problem.error());
         problems[o] = std::move(*problem);
       }

@@ -193,6 +193,46 @@ TEST(RasterPack, PacksTighterThanTheBoxPacker) {
   EXPECT_GE(raster.scale, boxes->scale * 1.05);  // a common scale: covered area grows with its square
 }
 
+//! A regular hexagon of circumradius r with a round hole of radius r/2, as triangles between the two
+//! outlines.
+PackChart hexagon_ring(double r) {
+  PackChart c;
+  constexpr int kSides = 48;  // both rings sampled alike: corners of the hexagon every 8 samples
+  for (int k = 0; k < kSides; ++k) {
+    const double a = 2 * std::numbers::pi * k / kSides;
+    const int side = k / 8;
+    const double a0 = std::numbers::pi / 3 * side, a1 = a0 + std::numbers::pi / 3, t = (k % 8) / 8.0;
+    const Eigen::Vector2d p0(r * std::cos(a0), r * std::sin(a0)), p1(r * std::cos(a1), r * std::sin(a1));
+    c.points.push_back((1 - t) * p0 + t * p1);
+    c.points.push_back({0.5 * r * std::cos(a), 0.5 * r * std::sin(a)});
+  }
+  for (std::uint32_t k = 0; k < kSides; ++k) {
+    const std::uint32_t o0 = 2 * k, i0 = o0 + 1, o1 = 2 * ((k + 1) % kSides), i1 = o1 + 1;
+    c.triangles.push_back({o0, o1, i1});
+    c.triangles.push_back({o0, i1, i0});
+  }
+  return c;
+}
+
+TEST(RasterPack, StandsRectanglesUprightWhenMoreFitARow) {
+  // A hex nut's atlas: its two end faces and nine side and bore faces of 1.25:1. Lying, four side faces fit a
+  // row beside the rings' width and the atlas reaches 0.606; standing, five do.
+  std::vector<PackChart> charts = {hexagon_ring(1.0), hexagon_ring(1.0)};
+  for (int i = 0; i < 9; ++i) {
+    charts.emplace_back();
+    add_rect(charts.back(), {0, 0}, {1.0, 0.8});
+  }
+  PackOptions o;
+  o.resolution = 512;
+  const PackResult r = packed(charts, o);
+  int upright = 0;
+  for (std::size_t c = 2; c < charts.size(); ++c)
+    upright += std::abs(std::cos(r.placements[c].rotation)) < 1e-6;
+  EXPECT_GE(upright, 5);
+  EXPECT_GT(r.efficiency, 0.62);
+  expect_separated(charts, r, o.resolution, o.padding, 0);
+}
+
 TEST(RasterPack, ChartsWithoutTrianglesUseTheBoxPacker) {
   auto charts = shaped_charts(5);
   charts[2].triangles.clear();
