@@ -372,11 +372,7 @@ constexpr double kLongChartLength = 0.5;
 std::vector<FlatChart> cut_long_charts(std::vector<FlatChart> charts, double max_aspect, GateReport& report) {
   if (max_aspect <= 0.0) return charts;
   double area = 0.0;
-  for (const FlatChart& flat : charts)
-    for (const Triangle& t : flat.chart.triangles) {
-      const Eigen::Vector2d a = flat.uv.uv[t[0]], b = flat.uv.uv[t[1]], c = flat.uv.uv[t[2]];
-      area += 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
-    }
+  for (const FlatChart& flat : charts) area += uv_area(flat);
   const LongChartOptions cut{.max_aspect = max_aspect,
                              .min_length = kLongChartLength * std::sqrt(area),
                              .rectangle_min_length = std::sqrt(area)};

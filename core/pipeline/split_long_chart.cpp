@@ -158,13 +158,8 @@ std::vector<FlatChart> cut_into_bands(const FlatChart& flat, const AxisSpan& spa
 double box_fill(const FlatChart& flat) {
   const std::vector<Eigen::Vector2d> points = used_uvs(flat);
   if (points.size() < 3) return 0.0;
-  double area = 0.0;
-  for (const Triangle& t : flat.chart.triangles) {
-    const Eigen::Vector2d a = flat.uv.uv[t[0]], b = flat.uv.uv[t[1]], d = flat.uv.uv[t[2]];
-    area += 0.5 * std::abs((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x());
-  }
   const double box = min_box_size(points).prod();
-  return box > 0.0 && std::isfinite(box) ? area / box : 0.0;
+  return box > 0.0 && std::isfinite(box) ? uv_area(flat) / box : 0.0;
 }
 
 // Cuts the chart when its aspect A exceeds `cut_above` into pieces of aspect about sqrt(A), and again each
