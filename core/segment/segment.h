@@ -59,8 +59,9 @@ struct Atlas {
 //! chart's mean normal plus compactness * distance to the seed; each chart grows only by moves that keep it a
 //! disc (see disc_rule.h) and never across a hard edge. Charts smaller than small_chart_faces are then
 //! dissolved into their neighbours under the same rules (with max_normal_deviation relaxed by 35 degrees),
-//! and the boundary teeth that growth leaves on noisy surfaces are worn away (a face sharing two edges with
-//! another chart moves there when both stay discs; see smooth_boundaries.h). Last, coplanar charts are
+//! and the boundary teeth and zigzags that growth leaves on noisy surfaces are worn away (a face sharing two
+//! edges with another chart, or a vertex's fan, moves there when that shortens the boundary and both stay
+//! discs; see smooth_boundaries.h). Last, coplanar charts are
 //! joined; a joined chart that is not a disc gets the cut that makes it one in Atlas::cuts (empty entries for
 //! the other charts, and no entries at all when no chart needs a cut). Polls run.check() every few thousand
 //! faces of work and reports progress at each poll.
