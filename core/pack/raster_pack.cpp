@@ -26,7 +26,7 @@ constexpr std::size_t kAllTurns = kAnyAngles + 2;  //!< with the minimum-area bo
 constexpr std::size_t kSearchedTurns = 4;  //!< of those, the turns with the smallest boxes are searched,
 constexpr std::size_t kAllTurnsCharts = 64;  //!< or all of them when there are at most this many charts
 constexpr double kScaleTolerance = 0.005;  //!< bisection stops at this relative gap
-constexpr std::size_t kChallengedCharts = 256;  //!< up to this many charts challengers are tried
+constexpr std::size_t kChallengedCharts = 256;  //!< up to this many charts the order is searched further
 constexpr double kChallengeStep = 0.01;  //!< both orders are tried this much above the best scale...
 constexpr int kMaxChallenges = 3;        //!< ... this many times at most,
 constexpr std::size_t kManyChallengesCharts = 128;  //!< or once above this many charts (each costs a layout)
@@ -35,6 +35,9 @@ constexpr int kMaxShrinkSteps = 40;
 constexpr double kShrink = 0.8;
 constexpr double kFineShrink = 0.995;         //!< full-resolution retries after the half-resolution search
 constexpr int kMinCoarseResolution = 256;     //!< below this the search runs at full resolution
+constexpr double kPromotionStep = 0.01;       //!< the promoted search's steps of scale above the bisection's,
+constexpr int kMaxPromotionSteps = 10;        //!< at most this many,
+constexpr int kMaxPromotions = 8;             //!< each trying this many orders at most
 
 //! Placement of every chart at one scale (texels per chart unit).
 struct Layout {
@@ -157,7 +160,9 @@ Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& cov
   return best;
 }
 
-Result<std::optional<Layout>> try_scale(const Problem& p, double scale, RunContext& run) {
+//! failed_at: where in p.order the chart was that found no place, when none is returned.
+Result<std::optional<Layout>> try_scale(const Problem& p, double scale, RunContext& run,
+                                        std::size_t* failed_at = nullptr) {
   const std::vector<PackChart>& charts = *p.charts;
   Layout out;
   out.spots.resize(charts.size());
@@ -168,7 +173,10 @@ Result<std::optional<Layout>> try_scale(const Problem& p, double scale, RunConte
     const std::size_t c = p.order[k];
     auto best = best_turn(p, coverage, c, scale, run);
     if (!best) return std::unexpected(best.error());
-    if (!*best) return std::optional<Layout>{};
+    if (!*best) {
+      if (failed_at) *failed_at = k;
+      return std::optional<Layout>{};
+    }
     Candidate& chosen = **best;
     coverage.place(chosen.mask.mask.bits.dilated(p.gap), chosen.spot->x, chosen.spot->y);
     out.top = std::max(out.top, chosen.top);
@@ -213,6 +221,35 @@ Result<std::pair<double, Layout>> search_scale(const Problem& p, double start, R
   return std::pair<double, Layout>{lo, std::move(*best)};
 }
 
+//! Pushes the layout of `p` up in scale by steps of kPromotionStep while some order fits: at each step the
+//! chart that found no place goes first and the charts are laid out again, up to kMaxPromotions times. The
+//! greedy placement fails on a chart left without room; placed earlier it takes the room it needs and the
+//! smaller charts fill in around it. p.order, scale and layout become the last order that fitted.
+Status promote_failed_charts(Problem& p, double& scale, Layout& layout, RunContext& run) {
+  for (int step = 0; step < kMaxPromotionSteps; ++step) {
+    const double trial = scale * (1.0 + kPromotionStep);
+    const std::vector<std::size_t> fitted_order = p.order;
+    bool fitted = false;
+    for (int k = 0; k < kMaxPromotions && !fitted; ++k) {
+      std::size_t failed = 0;
+      auto attempt = try_scale(p, trial, run, &failed);
+      if (!attempt) return std::unexpected(attempt.error());
+      if (*attempt) {
+        scale = trial, layout = std::move(**attempt), fitted = true;
+      } else if (failed == 0) {
+        break;  // the first chart itself finds no place: no order helps
+      } else {
+        std::rotate(p.order.begin(), p.order.begin() + failed, p.order.begin() + failed + 1);
+      }
+    }
+    if (!fitted) {
+      p.order = fitted_order;
+      break;
+    }
+  }
+  return {};
+}
+
 PackResult finish(const Problem& p, double scale, const Layout& layout) {
   PackResult out;
   out.raster = true;
@@ -233,31 +270,9 @@ enum class ChartOrder {
   area,  //!< largest triangle area first
 };
 
-//! Which of its turns a chart may take. The lowest-top rule picks each chart's turn alone, so a rectangle
-//! lies flat because that is lowest, even where standing every one upright would fit one more to a row (hex
-//! nut: 4 side faces to a row lying, 5 standing; 0.618 -> 0.642).
-enum class TurnPreference {
-  any,      //!< every searched turn
-  upright,  //!< turns whose box is at least as tall as wide (every turn when none is)
-  lying,    //!< turns whose box is at least as wide as tall (every turn when none is)
-};
-
-//! The turns of `turns` that `preference` allows.
-std::vector<double> preferred_turns(const PackChart& chart, std::vector<double> turns,
-                                    TurnPreference preference) {
-  if (preference == TurnPreference::any) return turns;
-  std::vector<double> kept;
-  for (double turn : turns) {
-    const double height = turned_height(chart, turn),
-                 width = turned_height(chart, turn + std::numbers::pi / 2);
-    if (preference == TurnPreference::upright ? height >= width : width >= height) kept.push_back(turn);
-  }
-  return kept.empty() ? turns : kept;
-}
-
 //! The charts' rotations and order (`order`, ties by index) and the gaps of `options`.
 Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOptions& options,
-                             ChartOrder order = ChartOrder::box, TurnPreference turns = TurnPreference::any) {
+                             ChartOrder order = ChartOrder::box) {
   Problem p;
   p.charts = &charts;
   p.resolution = options.resolution;
@@ -277,8 +292,7 @@ Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOpt
   // (corpus scans with 6-40 charts pack 1-11 points tighter), and the cost stays small.
   const std::size_t searched = charts.size() <= kAllTurnsCharts ? kAllTurns : kSearchedTurns;
   for (std::size_t c = 0; c < charts.size(); ++c) {
-    p.rotations.push_back(
-        preferred_turns(charts[c], rotations_of(charts[c], options.rotation, searched), turns));
+    p.rotations.push_back(rotations_of(charts[c], options.rotation, searched));
     p.heights.emplace_back();
     for (double turn : p.rotations.back()) p.heights.back().push_back(turned_height(charts[c], turn));
   }
@@ -358,15 +372,28 @@ int raster_alignment(const PackOptions& options) {
 
 namespace {
 
+//! The full-resolution layout of `p` at the first of `scale`, kFineShrink x `scale`, ... where every chart
+//! finds a place, with that scale.
+Result<std::pair<double, Layout>> fit_shrinking(const Problem& p, double scale, RunContext& run) {
+  for (int step = 0; step < kMaxShrinkSteps; ++step, scale *= kFineShrink) {
+    run.progress("pack", 0.9);
+    auto attempt = try_scale(p, scale, run);
+    if (!attempt) return std::unexpected(attempt.error());
+    if (*attempt) return std::pair<double, Layout>{scale, std::move(**attempt)};
+  }
+  return fail(Errc::unprocessable, "pack: the charts do not fit in the atlas at full resolution");
+}
+
 //! raster_pack for one chart order.
 Result<PackResult> raster_pack_in_order(const std::vector<PackChart>& charts, const PackOptions& options,
                                         double start, ChartOrder order, RunContext& run) {
   auto problem = make_problem(charts, options, order);
   if (!problem) return std::unexpected(problem.error());
-  const Problem& p = *problem;
+  Problem& p = *problem;
 
-  // The scale search runs on a half-resolution atlas (about 4x cheaper); the full-resolution layout then
-  // starts at the scale found there and shrinks until it fits.
+  // The scale search runs on a half-resolution atlas (about 4x cheaper) and promotes the charts that find
+  // no place there; the full-resolution layout then starts at the scale found there, in that order, and
+  // shrinks until it fits.
   const bool coarse = p.resolution >= kMinCoarseResolution;
   Problem q = p;
   if (coarse) {
@@ -376,15 +403,26 @@ Result<PackResult> raster_pack_in_order(const std::vector<PackChart>& charts, co
   const double factor = static_cast<double>(p.resolution) / q.resolution;
   auto searched = search_scale(q, start / factor, run);
   if (!searched) return std::unexpected(searched.error());
-  if (!coarse) return finish(p, searched->first, searched->second);
-  double scale = searched->first * factor;
-  for (int step = 0; step < kMaxShrinkSteps; ++step, scale *= kFineShrink) {
-    run.progress("pack", 0.9);
-    auto attempt = try_scale(p, scale, run);
-    if (!attempt) return std::unexpected(attempt.error());
-    if (*attempt) return finish(p, scale, **attempt);
+  const double searched_scale = searched->first;
+  if (charts.size() <= kChallengedCharts)
+    UNFOLD_RETURN_IF_ERROR(promote_failed_charts(q, searched->first, searched->second, run));
+  if (!coarse) {
+    p.order = q.order;
+    return finish(p, searched->first, searched->second);
   }
-  return fail(Errc::unprocessable, "pack: the charts do not fit in the atlas at full resolution");
+  const std::vector<std::size_t> order_searched = std::move(p.order);
+  p.order = q.order;
+  auto fitted = fit_shrinking(p, searched->first * factor, run);
+  if (!fitted) return std::unexpected(fitted.error());
+  // A promoted order can fit the half-resolution atlas yet need more shrinking at full resolution than the
+  // searched one: then the searched order gets its own try, and the larger scale wins.
+  if (fitted->first < searched_scale * factor && p.order != order_searched) {
+    p.order = order_searched;
+    auto other = fit_shrinking(p, searched_scale * factor, run);
+    if (!other) return std::unexpected(other.error());
+    if (other->first > fitted->first) fitted = std::move(other);
+  }
+  return finish(p, fitted->first, fitted->second);
 }
 
 //! The layout of problem `p` at `scale` texels per chart unit at full resolution, if every chart finds a place.
@@ -401,28 +439,19 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
                                RunContext& run) {
   auto best = raster_pack_in_order(charts, options, start, ChartOrder::box, run);
   if (!best || charts.size() > kChallengedCharts) return best;
-  // Which order and turns win depends on the charts' shapes: each challenger lays the charts out one step of
-  // scale above the layout (the full search ran at half resolution), as long as one of them wins; above
-  // kManyChallengesCharts only once (armadillo, 193 charts: 0.606 -> 0.618 for 0.06 s; three times gave
-  // 0.630 for 0.35 s, most of the job). Each challenger's problem (outlines, turns) is made once, on its
-  // first challenge; turn preferences only where charts turn.
-  struct Challenger {
-    ChartOrder order;
-    TurnPreference turns;
-  };
-  constexpr Challenger kChallengers[] = {{ChartOrder::box, TurnPreference::any},
-                                         {ChartOrder::area, TurnPreference::any},
-                                         {ChartOrder::box, TurnPreference::upright},
-                                         {ChartOrder::box, TurnPreference::lying}};
-  const std::size_t challengers = options.rotation == PackRotation::none ? 2 : std::size(kChallengers);
-  std::optional<Problem> problems[std::size(kChallengers)];
+  // Which order wins depends on the charts' shapes: both orders challenge the layout one step of scale above
+  // it (the full search ran at half resolution), as long as one of them wins; above kManyChallengesCharts
+  // only once (armadillo, 193 charts: 0.606 -> 0.618 for 0.06 s; three times gave 0.630 for 0.35 s, most of
+  // the job). Each order's problem (outlines, turns) is made once, on its first challenge.
+  constexpr ChartOrder kOrders[] = {ChartOrder::box, ChartOrder::area};
+  std::optional<Problem> problems[std::size(kOrders)];
   const int challenges = charts.size() > kManyChallengesCharts ? 1 : kMaxChallenges;
   for (int step = 0; step < challenges; ++step) {
     const double scale = best->scale * options.resolution * (1.0 + kChallengeStep);
     bool won = false;
-    for (std::size_t o = 0; o < challengers; ++o) {
+    for (std::size_t o = 0; o < std::size(kOrders); ++o) {
       if (!problems[o]) {
-        auto problem = make_problem(charts, options, kChallengers[o].order, kChallengers[o].turns);
+        auto problem = make_problem(charts, options, kOrders[o]);
         if (!problem) return std::unexpected(problem.error());
         problems[o] = std::move(*problem);
       }

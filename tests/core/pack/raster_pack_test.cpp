@@ -214,9 +214,10 @@ PackChart hexagon_ring(double r) {
   return c;
 }
 
-TEST(RasterPack, StandsRectanglesUprightWhenMoreFitARow) {
-  // A hex nut's atlas: its two end faces and nine side and bore faces of 1.25:1. Lying, four side faces fit a
-  // row beside the rings' width and the atlas reaches 0.606; standing, five do.
+TEST(RasterPack, HexNutFacesPackTighterThanRowsOfFour) {
+  // A hex nut's atlas: its two end faces and nine side and bore faces of 1.25:1. Placed greedily largest
+  // first, four side faces lie in each row beside the rings and the atlas reaches 0.606; with the face that
+  // finds no place laid out earlier it reaches 0.643.
   std::vector<PackChart> charts = {hexagon_ring(1.0), hexagon_ring(1.0)};
   for (int i = 0; i < 9; ++i) {
     charts.emplace_back();
@@ -225,12 +226,22 @@ TEST(RasterPack, StandsRectanglesUprightWhenMoreFitARow) {
   PackOptions o;
   o.resolution = 512;
   const PackResult r = packed(charts, o);
-  int upright = 0;
-  for (std::size_t c = 2; c < charts.size(); ++c)
-    upright += std::abs(std::cos(r.placements[c].rotation)) < 1e-6;
-  EXPECT_GE(upright, 5);
   EXPECT_GT(r.efficiency, 0.62);
   expect_separated(charts, r, o.resolution, o.padding, 0);
+}
+
+TEST(RasterPack, ChartsThatFindNoPlaceGoFirst) {
+  // Long strips, L shapes, squares and discs: placed largest box first, a strip left for late finds no row
+  // long enough. Laid out again with it first, the atlas packs tighter (0.349 -> 0.426 and 0.416 -> 0.478
+  // when the promoted search was written).
+  PackOptions o;
+  o.resolution = 256;
+  const auto eight = shaped_charts(8), twenty = shaped_charts(20);
+  const PackResult a = packed(eight, o), b = packed(twenty, o);
+  EXPECT_GT(a.efficiency, 0.40);
+  EXPECT_GT(b.efficiency, 0.45);
+  expect_separated(eight, a, o.resolution, o.padding, 0);
+  expect_separated(twenty, b, o.resolution, o.padding, 0);
 }
 
 TEST(RasterPack, ChartsWithoutTrianglesUseTheBoxPacker) {
