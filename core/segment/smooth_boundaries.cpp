@@ -3,7 +3,9 @@
 #include "segment/smooth_boundaries.h"
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <vector>
 
 #include "segment/disc_rule.h"
 
@@ -24,11 +26,15 @@ class Smoother {
         cos_hard_(std::cos(options.hard_angle * std::numbers::pi / 180.0)),
         chart_of_(chart_of),
         normal_sum_(count, Eigen::Vector3d::Zero()),
-        face_at_(t.positions.size(), kNone) {
+        face_at_(t.positions.size(), kNone),
+        faces_at_(t.positions.size(), 0) {
     for (FaceIndex f = 0; f < t.faces.size(); ++f) {
       if (chart_of[f] != kNone) normal_sum_[chart_of[f]] += t.areas[f] * t.normals[f];
-      for (VertexIndex v : t.faces[f])
-        if (face_at_[v] == kNone && !t.degenerate[f]) face_at_[v] = f;
+      if (t.degenerate[f]) continue;
+      for (VertexIndex v : t.faces[f]) {
+        if (face_at_[v] == kNone) face_at_[v] = f;
+        ++faces_at_[v];
+      }
     }
   }
 
@@ -51,7 +57,8 @@ class Smoother {
 
  private:
   // The faces around vertex v in order (each linked to the next across the edge that leaves v forward), when
-  // they close around it: v is inside the surface. Empty otherwise, or when more than kMaxRing.
+  // they close around it and are all of v's faces: v is inside the surface, with one fan (a vertex where
+  // two fans touch is not). False otherwise, or when more than kMaxRing.
   bool ring_of(VertexIndex v, FaceIndex start, std::vector<FaceIndex>& ring) const {
     ring.clear();
     for (FaceIndex face = start; ring.size() < kMaxRing;) {
@@ -60,7 +67,7 @@ class Smoother {
       const int i = t[0] == v ? 0 : t[1] == v ? 1 : 2;
       face = t_.neighbor[face][i];
       if (face == kNone) return false;
-      if (face == start) return true;
+      if (face == start) return ring.size() == faces_at_[v];
     }
     return false;
   }
@@ -198,6 +205,7 @@ class Smoother {
   std::vector<FaceIndex>& chart_of_;
   std::vector<Eigen::Vector3d> normal_sum_;  // area-weighted normal per chart
   std::vector<FaceIndex> face_at_;           // per vertex: a non-degenerate face at it, or kNone
+  std::vector<std::uint32_t> faces_at_;      // per vertex: its non-degenerate faces
   std::vector<FaceIndex> ring_, scratch_;    // rings walked around a vertex (reused)
   std::vector<std::uint8_t> on_boundary_;    // per vertex: on an edge between two charts (this pass)
 };

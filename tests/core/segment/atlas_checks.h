@@ -55,7 +55,9 @@ inline void expect_valid_atlas(const Topology& topo, const Atlas& atlas) {
       EXPECT_TRUE(is_disc(topo, chart)) << "chart " << c << " of " << chart.size() << " faces is not a disc";
     }
   }
-  if (!atlas.cuts.empty()) EXPECT_EQ(atlas.cuts.size(), atlas.charts.size());
+  if (!atlas.cuts.empty()) {
+    EXPECT_EQ(atlas.cuts.size(), atlas.charts.size());
+  }
   for (FaceIndex f = 0; f < topo.faces.size(); ++f)
     EXPECT_EQ(count[f], topo.degenerate[f] ? 0 : 1) << "face " << f;
 }

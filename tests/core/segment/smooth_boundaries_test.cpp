@@ -73,6 +73,27 @@ TEST(SmoothBoundaries, AWedgeOfTwoFacesMovesToTheChartItJutsInto) {
   segtest::expect_valid_atlas(topo, atlas_of(chart_of));
 }
 
+TEST(SmoothBoundaries, AWedgeWhoseTipTouchesAnotherFanStays) {
+  // The same wedge with one more face of chart 1 that meets the others only at the tip v: v has two fans,
+  // and moving the wedge would leave chart 1 pinched there.
+  TriangleMesh mesh;
+  const double xy[][2] = {{0, 1}, {-1, 0},     {1, 0}, {0, 0.3},   {-0.5, -1}, {0.5, -1}, {-2, 0},
+                          {2, 0}, {-1.5, 1.5}, {0, 2}, {1.5, 1.5}, {-2, -1},   {2, -1}};
+  for (const auto& p : xy) mesh.positions.emplace_back(p[0], p[1], 0.0);
+  mesh.positions.emplace_back(0.5, 2, 0.5);
+  mesh.positions.emplace_back(-0.5, 2, 0.5);
+  mesh.triangles = {{0, 1, 3},  {0, 3, 2},  {1, 4, 3},  {3, 4, 5},  {3, 5, 2},  {6, 11, 1},
+                    {1, 11, 4}, {2, 5, 12}, {2, 12, 7}, {0, 2, 10}, {0, 10, 9}, {0, 9, 8},
+                    {0, 8, 1},  {1, 8, 6},  {2, 7, 10}, {0, 13, 14}};
+  const Topology topo = segtest::build(mesh);
+  std::vector<FaceIndex> chart_of(topo.faces.size(), 0);
+  for (FaceIndex f = 9; f < topo.faces.size(); ++f) chart_of[f] = 1;
+  const std::vector<FaceIndex> before = chart_of;
+  RunContext run;
+  ASSERT_TRUE(smooth_boundaries(topo, SegmentOptions{}, chart_of, 2, run));
+  EXPECT_EQ(chart_of, before);
+}
+
 TEST(SmoothBoundaries, AWedgeAcrossAHardEdgeStays) {
   // The same wedge with chart 1's outer vertices lifted: the wedge's spokes, which would become interior
   // edges of chart 1, are creases of about 47 degrees, sharper than hard_angle 30.
