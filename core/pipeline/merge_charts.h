@@ -33,9 +33,11 @@ struct MergeOptions {
   std::size_t max_extra_faces = 2048;
   //! Only neighbours sharing at least this fraction of the small chart's boundary length are tried: a crumb
   //! mostly enclosed by its neighbour fills a dent, while one merged along a short boundary leaves a bump
-  //! that packs worse than the crumb did (at 0.35 armadillo's packing fell 0.603 -> 0.592, at 0.6 it rose
-  //! to 0.618; genus3 fell at 0.5, not at 0.6).
-  double min_shared = 0.6;
+  //! that packs worse than the crumb did. Measured with the packer's promoted search: 0.6 -> 0.5 cuts
+  //! armadillo's seams 38.9 -> 36.5 (178 -> 151 charts) and spot's 12.6 -> 12.2, packing within 0.01 on
+  //! the corpus but genus3 (-0.023); 0.4 cut more (armadillo 33.7) but cost WaterBottle 0.044 and genus3
+  //! 0.033 of packing.
+  double min_shared = 0.5;
 };
 
 struct MergeResult {

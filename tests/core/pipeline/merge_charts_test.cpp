@@ -120,10 +120,11 @@ TEST(MergeCharts, NeighbourTooBigStaysApart) {
 TEST(MergeCharts, CrumbSharingLittleBoundaryStaysApart) {
   const Topology topology = topology_of(fixtures::grid_plane(10, 10));
   RunContext run;
-  auto kept = merge_small_charts(topology, grid_with_crumb(topology, true), lscm_merge(0.05), run);
-  ASSERT_TRUE(kept);
-  EXPECT_EQ(kept->merged, 0u);  // half its boundary shared, below min_shared 0.6
   MergeOptions options = lscm_merge(0.05);
+  options.min_shared = 0.55;
+  auto kept = merge_small_charts(topology, grid_with_crumb(topology, true), options, run);
+  ASSERT_TRUE(kept);
+  EXPECT_EQ(kept->merged, 0u);  // half its boundary shared, below min_shared 0.55
   options.min_shared = 0.5;
   auto merged = merge_small_charts(topology, grid_with_crumb(topology, true), options, run);
   ASSERT_TRUE(merged);
