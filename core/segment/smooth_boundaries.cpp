@@ -56,6 +56,12 @@ class Smoother {
   }
 
  private:
+  // Where v sits in face f (0, 1 or 2): edge corner(f, v) leaves v forward, the opposite edge is the next.
+  int corner(FaceIndex f, VertexIndex v) const {
+    const Triangle& t = t_.faces[f];
+    return t[0] == v ? 0 : t[1] == v ? 1 : 2;
+  }
+
   // The faces around vertex v in order (each linked to the next across the edge that leaves v forward), when
   // they close around it and are all of v's faces: v is inside the surface, with one fan (a vertex where
   // two fans touch is not). False otherwise, or when more than kMaxRing.
@@ -63,9 +69,7 @@ class Smoother {
     ring.clear();
     for (FaceIndex face = start; ring.size() < kMaxRing;) {
       ring.push_back(face);
-      const Triangle& t = t_.faces[face];
-      const int i = t[0] == v ? 0 : t[1] == v ? 1 : 2;
-      face = t_.neighbor[face][i];
+      face = t_.neighbor[face][corner(face, v)];
       if (face == kNone) return false;
       if (face == start) return ring.size() == faces_at_[v];
     }
@@ -84,12 +88,6 @@ class Smoother {
   }
 
   double length(VertexIndex a, VertexIndex b) const { return (t_.positions[a] - t_.positions[b]).norm(); }
-
-  // The corner of v in face f, and the vertices after it.
-  int corner(FaceIndex f, VertexIndex v) const {
-    const Triangle& t = t_.faces[f];
-    return t[0] == v ? 0 : t[1] == v ? 1 : 2;
-  }
 
   // How much shorter the boundary gets when the run ring[first..first+count) (cyclic) of chart `from` at
   // vertex v moves to chart `to`, the chart of the rest of the ring; 0 when the move is not allowed.
