@@ -49,20 +49,32 @@ Atlas atlas_of(const std::vector<FaceIndex>& chart_of) {
   return atlas;
 }
 
-TEST(SmoothBoundaries, AWedgeOfTwoFacesMovesToTheChartItJutsInto) {
-  // Chart 0 (below) juts into chart 1 (above) as a wedge of two faces with its tip at v = (0, 1) and the
-  // vertex c = (0, 0.3) inside chart 0 at its base: the boundary a - v - b (2.83) gets shorter through c
-  // (2.09). Neither face has two edges on chart 1, so only moving the fan at v as a whole helps.
+//! Chart 0 (below, faces 0-8) juts into chart 1 (above, faces 9-14) as a wedge of two faces with its tip at
+//! v = (0, 1) and the vertex c = (0, 0.3) inside chart 0 at its base: the boundary a - v - b (2.83) gets
+//! shorter through c (2.09). Neither face has two edges on chart 1, so only moving the fan at v as a whole
+//! helps. `lift`: the height (z) of chart 1's three outer vertices, which creases the wedge's spokes.
+TriangleMesh wedge_mesh(double lift) {
   TriangleMesh mesh;
   const double xy[][2] = {{0, 1}, {-1, 0},     {1, 0}, {0, 0.3},   {-0.5, -1}, {0.5, -1}, {-2, 0},
                           {2, 0}, {-1.5, 1.5}, {0, 2}, {1.5, 1.5}, {-2, -1},   {2, -1}};
   for (const auto& p : xy) mesh.positions.emplace_back(p[0], p[1], 0.0);
+  for (VertexIndex v : {8u, 9u, 10u}) mesh.positions[v].z() = lift;
   mesh.triangles = {{0, 1, 3},  {0, 3, 2},  {1, 4, 3},  {3, 4, 5},  {3, 5, 2},
                     {6, 11, 1}, {1, 11, 4}, {2, 5, 12}, {2, 12, 7}, {0, 2, 10},
                     {0, 10, 9}, {0, 9, 8},  {0, 8, 1},  {1, 8, 6},  {2, 7, 10}};
-  const Topology topo = segtest::build(mesh);
+  return mesh;
+}
+
+//! Faces 9 and up in chart 1, the others in chart 0.
+std::vector<FaceIndex> wedge_charts(const Topology& topo) {
   std::vector<FaceIndex> chart_of(topo.faces.size(), 0);
   for (FaceIndex f = 9; f < topo.faces.size(); ++f) chart_of[f] = 1;
+  return chart_of;
+}
+
+TEST(SmoothBoundaries, AWedgeOfTwoFacesMovesToTheChartItJutsInto) {
+  const Topology topo = segtest::build(wedge_mesh(0.0));
+  std::vector<FaceIndex> chart_of = wedge_charts(topo);
   const double before = boundary_length(topo, chart_of);
   RunContext run;
   ASSERT_TRUE(smooth_boundaries(topo, SegmentOptions{}, chart_of, 2, run));
@@ -74,20 +86,14 @@ TEST(SmoothBoundaries, AWedgeOfTwoFacesMovesToTheChartItJutsInto) {
 }
 
 TEST(SmoothBoundaries, AWedgeWhoseTipTouchesAnotherFanStays) {
-  // The same wedge with one more face of chart 1 that meets the others only at the tip v: v has two fans,
-  // and moving the wedge would leave chart 1 pinched there.
-  TriangleMesh mesh;
-  const double xy[][2] = {{0, 1}, {-1, 0},     {1, 0}, {0, 0.3},   {-0.5, -1}, {0.5, -1}, {-2, 0},
-                          {2, 0}, {-1.5, 1.5}, {0, 2}, {1.5, 1.5}, {-2, -1},   {2, -1}};
-  for (const auto& p : xy) mesh.positions.emplace_back(p[0], p[1], 0.0);
+  // One more face of chart 1 meets the others only at the tip v: v has two fans, and moving the wedge
+  // would leave chart 1 pinched there.
+  TriangleMesh mesh = wedge_mesh(0.0);
   mesh.positions.emplace_back(0.5, 2, 0.5);
   mesh.positions.emplace_back(-0.5, 2, 0.5);
-  mesh.triangles = {{0, 1, 3},  {0, 3, 2},  {1, 4, 3},  {3, 4, 5},  {3, 5, 2},  {6, 11, 1},
-                    {1, 11, 4}, {2, 5, 12}, {2, 12, 7}, {0, 2, 10}, {0, 10, 9}, {0, 9, 8},
-                    {0, 8, 1},  {1, 8, 6},  {2, 7, 10}, {0, 13, 14}};
+  mesh.triangles.push_back({0, 13, 14});
   const Topology topo = segtest::build(mesh);
-  std::vector<FaceIndex> chart_of(topo.faces.size(), 0);
-  for (FaceIndex f = 9; f < topo.faces.size(); ++f) chart_of[f] = 1;
+  std::vector<FaceIndex> chart_of = wedge_charts(topo);
   const std::vector<FaceIndex> before = chart_of;
   RunContext run;
   ASSERT_TRUE(smooth_boundaries(topo, SegmentOptions{}, chart_of, 2, run));
@@ -95,19 +101,10 @@ TEST(SmoothBoundaries, AWedgeWhoseTipTouchesAnotherFanStays) {
 }
 
 TEST(SmoothBoundaries, AWedgeAcrossAHardEdgeStays) {
-  // The same wedge with chart 1's outer vertices lifted: the wedge's spokes, which would become interior
-  // edges of chart 1, are creases of about 47 degrees, sharper than hard_angle 30.
-  TriangleMesh mesh;
-  const double xyz[][3] = {{0, 1, 0},       {-1, 0, 0},  {1, 0, 0}, {0, 0.3, 0},      {-0.5, -1, 0},
-                           {0.5, -1, 0},    {-2, 0, 0},  {2, 0, 0}, {-1.5, 1.5, 1.5}, {0, 2, 1.5},
-                           {1.5, 1.5, 1.5}, {-2, -1, 0}, {2, -1, 0}};
-  for (const auto& p : xyz) mesh.positions.emplace_back(p[0], p[1], p[2]);
-  mesh.triangles = {{0, 1, 3},  {0, 3, 2},  {1, 4, 3},  {3, 4, 5},  {3, 5, 2},
-                    {6, 11, 1}, {1, 11, 4}, {2, 5, 12}, {2, 12, 7}, {0, 2, 10},
-                    {0, 10, 9}, {0, 9, 8},  {0, 8, 1},  {1, 8, 6},  {2, 7, 10}};
-  const Topology topo = segtest::build(mesh);
-  std::vector<FaceIndex> chart_of(topo.faces.size(), 0);
-  for (FaceIndex f = 9; f < topo.faces.size(); ++f) chart_of[f] = 1;
+  // Chart 1's outer vertices lifted by 1.5: the wedge's spokes, which would become interior edges of chart
+  // 1, are creases of about 47 degrees, sharper than hard_angle 30.
+  const Topology topo = segtest::build(wedge_mesh(1.5));
+  std::vector<FaceIndex> chart_of = wedge_charts(topo);
   const std::vector<FaceIndex> before = chart_of;
   RunContext run;
   SegmentOptions options;
