@@ -56,6 +56,35 @@ Box clip(double minx, double miny, double maxx, double maxy, int r) {
           std::min(r - 1, static_cast<int>(std::floor(maxx))), std::min(r - 1, static_cast<int>(std::floor(maxy)))};
 }
 
+//! The texels of [x0, x1] on a row where every edge's a x + k >= 0 might hold: a thin triangle's row is a
+//! short stretch of its bounding box. Widened by a texel against rounding; an edge nearly parallel to the
+//! row bounds nothing (its quotient would be inexact).
+std::pair<int, int> row_span(const std::array<Edge, 3>& e, const std::array<double, 3>& k, int x0, int x1) {
+  double lo = x0, hi = x1;
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(e[i].a) >= 1e-6 * std::abs(e[i].b))) continue;
+    const double x = -k[i] / e[i].a;
+    if (e[i].a > 0)
+      lo = std::max(lo, x - 1.0);
+    else
+      hi = std::min(hi, x + 1.0);
+  }
+  if (!(lo <= hi)) return {x0, x0 - 1};
+  return {static_cast<int>(std::ceil(lo)), static_cast<int>(std::floor(hi))};
+}
+
+//! The texels of a row where `holds` (the exact test) does, from row_span trimmed at both ends: each edge's
+//! test is monotone in x even in floating point (a product and sums rounded monotonically), so the texels
+//! that pass are one run, and only its ends need the test.
+template <class Test>
+std::pair<int, int> exact_run(const std::array<Edge, 3>& e, const std::array<double, 3>& k, int x0, int x1,
+                              const Test& holds) {
+  auto [a, b] = row_span(e, k, x0, x1);
+  while (a <= b && !holds(a)) ++a;
+  while (b >= a && !holds(b)) --b;
+  return {a, b};
+}
+
 //! One page's grids: the centers covered, and the chart that touches each texel.
 class PageGrid {
  public:
@@ -63,7 +92,9 @@ class PageGrid {
       : r_(resolution), covered_(static_cast<std::size_t>(resolution) * resolution, 0),
         owner_(covered_.size(), kNone) {}
 
+  //! Clears the grids for the next page (they start clear: a page's fill costs as much as its raster).
   void reset() {
+    if (covered_count_ == 0 && labels_ == 0) return;
     std::fill(covered_.begin(), covered_.end(), 0);
     std::fill(owner_.begin(), owner_.end(), kNone);
     conflict_ = false;
@@ -77,14 +108,20 @@ class PageGrid {
     const auto e = edges_of(t);
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 0.5, lo.y() - 0.5, hi.x() - 0.5, hi.y() - 0.5, r_);
-    for (int y = b.y0; y <= b.y1; ++y)
-      for (int x = b.x0; x <= b.x1; ++x) {
-        const double qx = x + 0.5, qy = y + 0.5;
-        if (e[0].at(qx, qy) < 0 || e[1].at(qx, qy) < 0 || e[2].at(qx, qy) < 0) continue;
-        std::uint8_t& c = covered_[index(x, y)];
-        covered_count_ += c == 0;
-        c = 1;
-      }
+    for (int y = b.y0; y <= b.y1; ++y) {
+      const double qy = y + 0.5;
+      std::array<double, 3> k;  // edge value at texel x: a x + k
+      for (int i = 0; i < 3; ++i) k[i] = 0.5 * e[i].a + e[i].b * qy + e[i].c;
+      const auto [x0, x1] = exact_run(e, k, b.x0, b.x1, [&](int x) {
+        const double qx = x + 0.5;
+        return e[0].at(qx, qy) >= 0 && e[1].at(qx, qy) >= 0 && e[2].at(qx, qy) >= 0;
+      });
+      std::uint8_t* row = covered_.data() + index(0, y);
+      int fresh = 0;
+      for (int x = x0; x <= x1; ++x) fresh += row[x] == 0;
+      covered_count_ += fresh;
+      if (x0 <= x1) std::fill(row + x0, row + x1 + 1, std::uint8_t{1});
+    }
   }
 
   //! Texels whose closed square the closed triangle touches (separating axes: the box, then the 3 edges).
@@ -93,13 +130,17 @@ class PageGrid {
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 1.0, lo.y() - 1.0, hi.x(), hi.y(), r_);
     const double slack = -1e-9 * (t.twice_area + 1);
-    for (int y = b.y0; y <= b.y1; ++y)
-      for (int x = b.x0; x <= b.x1; ++x) {
-        bool separated = false;
-        for (const Edge& edge : e)  // the square's corner furthest along the edge's inner normal
-          separated |= edge.at(x + (edge.a > 0 ? 1.0 : 0.0), y + (edge.b > 0 ? 1.0 : 0.0)) < slack;
-        if (!separated) claim(index(x, y), chart);
-      }
+    for (int y = b.y0; y <= b.y1; ++y) {
+      std::array<double, 3> k;  // at the square's corner furthest along the edge's inner normal: a x + k
+      for (int i = 0; i < 3; ++i)
+        k[i] = (e[i].a > 0 ? e[i].a : 0.0) + e[i].b * (y + (e[i].b > 0 ? 1.0 : 0.0)) + e[i].c - slack;
+      const auto [x0, x1] = exact_run(e, k, b.x0, b.x1, [&](int x) {
+        for (const Edge& edge : e)
+          if (edge.at(x + (edge.a > 0 ? 1.0 : 0.0), y + (edge.b > 0 ? 1.0 : 0.0)) < slack) return false;
+        return true;
+      });
+      if (x0 <= x1) claim_run(y, x0, x1, chart);
+    }
   }
 
   std::uint64_t covered() const { return covered_count_; }
@@ -134,9 +175,16 @@ class PageGrid {
     return {t.p[0].cwiseMin(t.p[1]).cwiseMin(t.p[2]), t.p[0].cwiseMax(t.p[1]).cwiseMax(t.p[2])};
   }
 
-  void claim(std::size_t i, std::uint32_t chart) {
-    if (owner_[i] == kNone) owner_[i] = chart;
-    else if (owner_[i] != chart) conflict_ = true;
+  //! Texels [x0, x1] of row y touched by `chart`. A texel another chart touched is a conflict, after which
+  //! closest_pair reads no owner, so the last claim may overwrite it.
+  void claim_run(int y, int x0, int x1, std::uint32_t chart) {
+    std::uint32_t* row = owner_.data() + index(0, y);
+    int foreign = 0;  // branch-free, so that the loop vectorizes
+    for (int x = x0; x <= x1; ++x) {
+      foreign |= (row[x] != kNone) & (row[x] != chart);
+      row[x] = chart;
+    }
+    conflict_ |= foreign != 0;
     if (labels_ == 0) first_label_ = chart, labels_ = 1;
     else if (labels_ == 1 && chart != first_label_) labels_ = 2;
   }
