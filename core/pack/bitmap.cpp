@@ -60,17 +60,13 @@ int Bitmap::longest_clear_run(int y) const {
   for (int i = 0; i < words_; ++i) {
     const int bits = std::min(64, width_ - 64 * i);
     const std::uint64_t v = r[i];
-    if (v == 0) {
-      current += bits;
-      continue;
-    }
-    if (~v == 0) {
+    for (int b = 0; b < bits;) {  // run by run: a clear stretch, then a set one
+      const std::uint64_t clear_from = v >> b, set_from = ~v >> b;
+      const int clear = std::min(clear_from == 0 ? 64 : std::countr_zero(clear_from), bits - b);
+      current += clear, b += clear;
+      if (b >= bits) break;
       best = std::max(best, current), current = 0;
-      continue;
-    }
-    for (int b = 0; b < bits; ++b) {
-      if ((v >> b) & 1u) best = std::max(best, current), current = 0;
-      else ++current;
+      b += std::min(set_from == 0 ? 64 : std::countr_zero(set_from), bits - b);
     }
   }
   return std::max(best, current);

@@ -2,6 +2,8 @@
 //! A packed bit image (one bit per texel, rows of 64-bit words) with the few operations the raster packer
 //! needs: set, test a mask against it at an offset, OR a mask into it, dilate, and find occupied texels.
 
+#include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -19,6 +21,22 @@ class Bitmap {
   void set_run(int y, int x0, int x1);  //!< sets [x0, x1] on row y (clipped)
   int count_row(int y) const;           //!< set bits of row y
   int longest_clear_run(int y) const;   //!< the longest stretch of clear bits on row y
+  //! True when [x, x + length) on row y holds no set bit (length >= 1, x + length <= width()).
+  bool clear_span(int y, int x, int length) const {
+    const std::uint64_t* r = row(y);
+    const int i = x >> 6, j = (x + length - 1) >> 6;
+    const std::uint64_t head = ~std::uint64_t{0} << (x & 63);
+    const std::uint64_t tail = ~std::uint64_t{0} >> (63 - ((x + length - 1) & 63));
+    if (i == j) return (r[i] & head & tail) == 0;
+    if (r[i] & head) return false;
+    for (int k = i + 1; k < j; ++k)
+      if (r[k]) return false;
+    return (r[j] & tail) == 0;
+  }
+  //! The first set (clear) bit in [x, end) on row y, or end when there is none (end <= width()). Inline: the
+  //! packer's search calls them for every run it tests.
+  int first_set(int y, int x, int end) const { return first_of(y, x, end, 0); }
+  int first_clear(int y, int x, int end) const { return first_of(y, x, end, ~std::uint64_t{0}); }
 
   //! True when no set bit of `mask` placed with its origin at (x, y) meets a set bit here. `first_row` is the
   //! mask row tested first (a hint: the row that collided last time); on a collision it becomes that row.
@@ -36,6 +54,17 @@ class Bitmap {
   int words() const { return words_; }
 
  private:
+  //! The first bit in [x, end) on row y that differs from the bits of `skip` (all clear or all set), or end.
+  int first_of(int y, int x, int end, std::uint64_t skip) const {
+    if (x >= end) return end;
+    const std::uint64_t* r = row(y);
+    int i = x >> 6;
+    const int last = (end - 1) >> 6;
+    std::uint64_t v = (r[i] ^ skip) & (~std::uint64_t{0} << (x & 63));
+    while (v == 0 && i < last) v = r[++i] ^ skip;
+    return v == 0 ? end : std::min(end, 64 * i + std::countr_zero(v));
+  }
+
   int width_ = 0, height_ = 0, words_ = 0;
   std::vector<std::uint64_t> bits_;
 };

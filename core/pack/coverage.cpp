@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <limits>
 #include <tuple>
 
 #include "common/bucket_sort.h"
@@ -10,7 +9,6 @@
 namespace unfold {
 namespace {
 
-constexpr int kSaturated = std::numeric_limits<std::int16_t>::max();
 constexpr std::size_t kWidestRows = 32;  //!< rows_can_hold tests this many rows: a filter, not the test
 
 int align_up(int v, int step) { return (v + step - 1) & ~(step - 1); }  // step: a power of two
@@ -64,31 +62,11 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
 }
 
 Coverage::Coverage(int resolution, int gap)
-    : gap_(gap), width_(resolution + 2 * gap), bits_(width_, width_), free_run_(width_, width_),
-      runs_(static_cast<std::size_t>(width_) * width_) {
-  for (int x = 0; x < width_; ++x) runs_[x] = static_cast<std::int16_t>(std::min(width_ - x, kSaturated));
-  for (int r = 1; r < width_; ++r) std::copy_n(runs_.begin(), width_, runs_.begin() + static_cast<std::ptrdiff_t>(r) * width_);
-}
-
-void Coverage::update_runs(int row, int x0, int x1) {
-  std::int16_t* n = runs_.data() + static_cast<std::size_t>(row) * width_;
-  x1 = std::min(x1, width_ - 1);
-  int next = x1 + 1 < width_ ? n[x1 + 1] : 0;  // right of x1 nothing changed
-  for (int x = x1; x >= 0; --x) {
-    const int v = bits_.get(x, row) ? (next < 0 ? std::max(next - 1, -kSaturated) : -1)
-                                    : (next > 0 ? std::min(next + 1, kSaturated) : 1);
-    if (x < x0 && v == n[x]) break;  // from here leftwards every value depends on unchanged bits only
-    n[x] = static_cast<std::int16_t>(v);
-    next = v;
-  }
-}
+    : gap_(gap), width_(resolution + 2 * gap), bits_(width_, width_), free_run_(width_, width_) {}
 
 void Coverage::place(const Bitmap& dilated, int x, int y) {
   bits_.blit(dilated, x, y);
-  for (int r = y; r < y + dilated.height(); ++r) {
-    free_run_[r] = bits_.longest_clear_run(r);
-    update_runs(r, x, x + dilated.width() - 1);
-  }
+  for (int r = y; r < y + dilated.height(); ++r) free_run_[r] = bits_.longest_clear_run(r);
 }
 
 bool Coverage::rows_can_hold(const RotatedMask& m, int y) const {
@@ -103,10 +81,9 @@ int Coverage::next_by_runs(const RotatedMask& m, int& hint, int x, int y, int st
     const MaskRun& r = m.runs[i];
     const int row = y + r.row + gap_;
     int t = x + r.a + gap_;  // the atlas texel under the run's first texel
-    const int v = run_at(t, row);
-    if (v >= r.length()) continue;
-    if (v > 0) t += v;  // the clear stretch is too short: go to the set texel that ends it
-    if (t < width_) t -= run_at(t, row);  // and past that set stretch
+    if (bits_.clear_span(row, t, r.length())) continue;
+    // The run meets a set stretch: go past it.
+    t = bits_.first_clear(row, bits_.first_set(row, t, t + r.length()), width_);
     hint = i;
     return align_up(t - gap_ - r.a, step);
   }

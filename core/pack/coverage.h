@@ -1,6 +1,6 @@
 #pragma once
-//! The raster packer's atlas: a coverage bitmap of placed (dilated) chart masks, with a table of clear and
-//! set run lengths per texel so that a search for a free spot jumps over occupied stretches in O(1).
+//! The raster packer's atlas: a coverage bitmap of placed (dilated) chart masks. A search for a free spot
+//! jumps over occupied stretches a 64-bit word at a time, and skips rows too full for the mask's widest runs.
 
 #include <cstdint>
 #include <optional>
@@ -56,13 +56,8 @@ class Coverage {
   int gap_;
   int width_;
   Bitmap bits_;
-  std::vector<int> free_run_;       //!< the longest clear stretch per row
-  std::vector<std::int16_t> runs_;  //!< per texel: clear run length from it (> 0) or minus the set run (< 0),
-                                    //!< saturated at +-32767 (a saturated value is a lower bound)
+  std::vector<int> free_run_;  //!< the longest clear stretch per row
 
-  int run_at(int x, int row) const { return runs_[static_cast<std::size_t>(row) * width_ + x]; }
-  //! Refreshes runs_ on `row` after texels in [x0, x1] were set.
-  void update_runs(int row, int x0, int x1);
   //! False when some mask row's longest run is longer than every clear stretch of the atlas row it would land on.
   bool rows_can_hold(const RotatedMask& m, int y) const;
   //! The smallest origin >= x (on `step`) that run `hint` and then every other run might fit at, or x itself

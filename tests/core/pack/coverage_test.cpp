@@ -1,6 +1,8 @@
-// The run-table search of Coverage against a brute-force scan of every origin on the same placements.
+// The word-scanning search of Coverage against a brute-force scan of every origin on the same placements,
+// and the Bitmap row queries it rests on against bit-by-bit answers.
 #include "pack/coverage.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 
@@ -86,6 +88,40 @@ TEST(Bitmap, SetRunSetsExactlyTheRangeAcrossWords) {
     Bitmap b(200, 1);
     b.set_run(0, x0, x1);
     for (int x = 0; x < 200; ++x) EXPECT_EQ(b.get(x, 0), x >= x0 && x <= x1) << x0 << ".." << x1 << " at " << x;
+  }
+}
+
+//! Rows of 200 bits (four words) with stretches of every length, some crossing word boundaries.
+Bitmap striped_rows() {
+  Bitmap b(200, 8);
+  std::uint64_t state = 7;
+  for (int y = 0; y < b.height(); ++y)
+    for (int x = 0; x < b.width();) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      const int length = 1 + static_cast<int>((state >> 33) % (y < 4 ? 9 : 90));
+      if ((state >> 60) & 1) b.set_run(y, x, x + length - 1);
+      x += length;
+    }
+  b.set_run(7, 0, 199);  // a full row
+  return b;
+}
+
+TEST(Bitmap, RowQueriesAgreeWithBitByBit) {
+  const Bitmap b = striped_rows();
+  for (int y = 0; y < b.height(); ++y) {
+    int longest = 0, current = 0;
+    for (int x = 0; x < b.width(); ++x)
+      current = b.get(x, y) ? 0 : current + 1, longest = std::max(longest, current);
+    EXPECT_EQ(b.longest_clear_run(y), longest) << "row " << y;
+    for (int x = 0; x < b.width(); ++x)
+      for (int end : {x + 1, std::min(x + 13, 200), std::min(x + 70, 200), 200}) {
+        int set = x, clear = x;
+        while (set < end && !b.get(set, y)) ++set;
+        while (clear < end && b.get(clear, y)) ++clear;
+        ASSERT_EQ(b.first_set(y, x, end), set) << y << " " << x << " " << end;
+        ASSERT_EQ(b.first_clear(y, x, end), clear) << y << " " << x << " " << end;
+        ASSERT_EQ(b.clear_span(y, x, end - x), set == end) << y << " " << x << " " << end;
+      }
   }
 }
 
