@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 #include <iterator>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <numeric>
 #include <optional>
@@ -39,11 +40,31 @@ constexpr double kPromotionStep = 0.01;       //!< the promoted search's steps o
 constexpr int kMaxPromotionSteps = 10;        //!< at most this many,
 constexpr int kMaxPromotions = 8;             //!< each trying this many orders at most
 
+//! A chart's mask at one turn and scale, and (once the chart is placed with it) the mask dilated by the gap.
+struct TurnMask {
+  RotatedMask mask;  //!< an empty bitmap when the turned chart does not fit the atlas
+  std::optional<Bitmap> dilated;
+};
+
+//! The masks of the scale last laid out, by chart and turn. The promoted search and the challengers lay one
+//! scale out in several chart orders, and a chart's mask depends only on its turn, the scale and the atlas.
+struct MaskCache {
+  double scale = 0.0;
+  int resolution = 0, gap = 0;
+  std::vector<std::vector<std::shared_ptr<TurnMask>>> masks;  //!< per chart and turn, null until rasterized
+
+  void use(double s, int r, int g, std::size_t charts) {
+    if (s == scale && r == resolution && g == gap && masks.size() == charts) return;
+    scale = s, resolution = r, gap = g;
+    masks.assign(charts, {});
+  }
+};
+
 //! Placement of every chart at one scale (texels per chart unit).
 struct Layout {
   std::vector<Spot> spots;
-  std::vector<RotatedMask> masks;  //!< the chosen mask of each chart
-  int top = 0;                     //!< the highest mask row used, plus one (atlas texels)
+  std::vector<std::shared_ptr<TurnMask>> masks;  //!< the chosen mask of each chart
+  int top = 0;                                   //!< the highest mask row used, plus one (atlas texels)
 };
 
 //! The area of the chart's bounding box with the chart turned by `turn`.
@@ -113,7 +134,7 @@ ChartMask chart_mask(const Problem& p, std::size_t c, double rotation, double sc
 //! One turn of a chart: where its mask goes lowest, when it goes anywhere (top: the mask's top there).
 struct Candidate {
   std::optional<Spot> spot;
-  RotatedMask mask;
+  std::shared_ptr<TurnMask> mask;
   int top = 0;
 };
 
@@ -122,9 +143,11 @@ struct Candidate {
 //! so the skipping depends on timing, but it only ever drops turns that lose), and the winner is picked
 //! after all in turn order: the same spot whatever the number of threads.
 Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& coverage, std::size_t c,
-                                           double scale, RunContext& run) {
+                                           double scale, MaskCache& cache, RunContext& run) {
   const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
   const std::size_t turns = p.rotations[c].size();
+  std::vector<std::shared_ptr<TurnMask>>& cached = cache.masks[c];
+  cached.resize(turns);  // before the tasks: each fills only its own turn's slot
   std::vector<Candidate> candidates(turns);
   std::vector<char> failed(turns, 0);
   std::atomic<int> lowest_top{std::numeric_limits<int>::max()};
@@ -133,9 +156,13 @@ Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& cov
       // A turn whose mask is taller than the lowest top above the floor cannot beat it (a texel of slack for
       // the rounding of the mask's own height).
       if (lo + p.heights[c][r] * scale - 1.0 > lowest_top.load()) return;
-      ChartMask raster = chart_mask(p, c, p.rotations[c][r], scale, side + 1);
-      if (raster.bits.width() == 0) return;
-      RotatedMask m = describe_mask(p.rotations[c][r], std::move(raster));
+      if (!cached[r]) {
+        ChartMask raster = chart_mask(p, c, p.rotations[c][r], scale, side + 1);
+        cached[r] = std::make_shared<TurnMask>();
+        if (raster.bits.width() > 0) cached[r]->mask = describe_mask(p.rotations[c][r], std::move(raster));
+      }
+      const RotatedMask& m = cached[r]->mask;
+      if (m.mask.bits.width() == 0) return;
       const int bound = lowest_top.load();
       auto spot = coverage.find(m, lo, hi, p.step, bound == std::numeric_limits<int>::max() ? 1 << 30 : bound);
       if (!spot) return;
@@ -143,7 +170,7 @@ Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& cov
       if (top > bound) return;
       for (int seen = lowest_top.load(); top < seen && !lowest_top.compare_exchange_weak(seen, top);) {
       }
-      candidates[r] = Candidate{Spot{static_cast<int>(r), spot->x, spot->y}, std::move(m), top};
+      candidates[r] = Candidate{Spot{static_cast<int>(r), spot->x, spot->y}, cached[r], top};
     } catch (const std::exception&) {
       failed[r] = 1;
     }
@@ -161,9 +188,10 @@ Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& cov
 }
 
 //! failed_at: where in p.order the chart was that found no place, when none is returned.
-Result<std::optional<Layout>> try_scale(const Problem& p, double scale, RunContext& run,
+Result<std::optional<Layout>> try_scale(const Problem& p, double scale, MaskCache& cache, RunContext& run,
                                         std::size_t* failed_at = nullptr) {
   const std::vector<PackChart>& charts = *p.charts;
+  cache.use(scale, p.resolution, p.gap, charts.size());
   Layout out;
   out.spots.resize(charts.size());
   out.masks.resize(charts.size());
@@ -171,14 +199,16 @@ Result<std::optional<Layout>> try_scale(const Problem& p, double scale, RunConte
   for (std::size_t k = 0; k < p.order.size(); ++k) {
     if (k % 32 == 0) UNFOLD_RETURN_IF_ERROR(run.check());
     const std::size_t c = p.order[k];
-    auto best = best_turn(p, coverage, c, scale, run);
+    auto best = best_turn(p, coverage, c, scale, cache, run);
     if (!best) return std::unexpected(best.error());
     if (!*best) {
       if (failed_at) *failed_at = k;
       return std::optional<Layout>{};
     }
     Candidate& chosen = **best;
-    coverage.place(chosen.mask.mask.bits.dilated(p.gap), chosen.spot->x, chosen.spot->y);
+    TurnMask& mask = *chosen.mask;
+    if (!mask.dilated) mask.dilated = mask.mask.mask.bits.dilated(p.gap);
+    coverage.place(*mask.dilated, chosen.spot->x, chosen.spot->y);
     out.top = std::max(out.top, chosen.top);
     out.spots[c] = *chosen.spot;
     out.masks[c] = std::move(chosen.mask);
@@ -188,7 +218,8 @@ Result<std::optional<Layout>> try_scale(const Problem& p, double scale, RunConte
 
 //! The largest scale (texels per chart unit, within kScaleTolerance) at which every chart of `p` finds a place,
 //! with its layout. `start`: the first scale tried (<= 0: from the charts' area).
-Result<std::pair<double, Layout>> search_scale(const Problem& p, double start, RunContext& run) {
+Result<std::pair<double, Layout>> search_scale(const Problem& p, double start, MaskCache& cache,
+                                               RunContext& run) {
   const double side = p.resolution - 2.0 * p.border;
   double hi = side / std::sqrt(p.area);  // every texel covered: no packing does better
   double lo = 0.0;
@@ -196,7 +227,7 @@ Result<std::pair<double, Layout>> search_scale(const Problem& p, double start, R
   double scale = start > 0.0 && start < hi ? start : 0.9 * hi;
   for (int step = 0; step < kMaxShrinkSteps && !best; ++step, scale *= kShrink) {
     run.progress("pack", 0.05 * step);
-    auto attempt = try_scale(p, scale, run);
+    auto attempt = try_scale(p, scale, cache, run);
     if (!attempt) return std::unexpected(attempt.error());
     if (*attempt) lo = scale, best = std::move(*attempt);
     else hi = scale;
@@ -213,7 +244,7 @@ Result<std::pair<double, Layout>> search_scale(const Problem& p, double start, R
     const double guess = used > 0 ? kGuessMargin * lo * std::sqrt(side / used) : 0.0;
     const double slack = kScaleTolerance * hi;
     const double mid = guess > lo + slack && guess < hi - slack ? guess : 0.5 * (lo + hi);
-    auto attempt = try_scale(p, mid, run);
+    auto attempt = try_scale(p, mid, cache, run);
     if (!attempt) return std::unexpected(attempt.error());
     if (*attempt) lo = mid, best = std::move(*attempt);
     else hi = mid;
@@ -225,14 +256,14 @@ Result<std::pair<double, Layout>> search_scale(const Problem& p, double start, R
 //! chart that found no place goes first and the charts are laid out again, up to kMaxPromotions times. The
 //! greedy placement fails on a chart left without room; placed earlier it takes the room it needs and the
 //! smaller charts fill in around it. p.order, scale and layout become the last order that fitted.
-Status promote_failed_charts(Problem& p, double& scale, Layout& layout, RunContext& run) {
+Status promote_failed_charts(Problem& p, double& scale, Layout& layout, MaskCache& cache, RunContext& run) {
   for (int step = 0; step < kMaxPromotionSteps; ++step) {
     const double trial = scale * (1.0 + kPromotionStep);
     const std::vector<std::size_t> fitted_order = p.order;
     bool fitted = false;
     for (int k = 0; k < kMaxPromotions && !fitted; ++k) {
       std::size_t failed = 0;
-      auto attempt = try_scale(p, trial, run, &failed);
+      auto attempt = try_scale(p, trial, cache, run, &failed);
       if (!attempt) return std::unexpected(attempt.error());
       if (*attempt) {
         scale = trial, layout = std::move(**attempt), fitted = true;
@@ -256,7 +287,7 @@ PackResult finish(const Problem& p, double scale, const Layout& layout) {
   out.scale = scale / p.resolution;
   out.placements.resize(layout.spots.size());
   for (std::size_t c = 0; c < layout.spots.size(); ++c) {
-    const RotatedMask& m = layout.masks[c];
+    const RotatedMask& m = layout.masks[c]->mask;
     const Eigen::Vector2d origin(layout.spots[c].x, layout.spots[c].y);
     out.placements[c] = Placement{m.rotation, (m.mask.shift + origin) / p.resolution};
   }
@@ -374,10 +405,11 @@ namespace {
 
 //! The full-resolution layout of `p` at the first of `scale`, kFineShrink x `scale`, ... where every chart
 //! finds a place, with that scale.
-Result<std::pair<double, Layout>> fit_shrinking(const Problem& p, double scale, RunContext& run) {
+Result<std::pair<double, Layout>> fit_shrinking(const Problem& p, double scale, MaskCache& cache,
+                                                RunContext& run) {
   for (int step = 0; step < kMaxShrinkSteps; ++step, scale *= kFineShrink) {
     run.progress("pack", 0.9);
-    auto attempt = try_scale(p, scale, run);
+    auto attempt = try_scale(p, scale, cache, run);
     if (!attempt) return std::unexpected(attempt.error());
     if (*attempt) return std::pair<double, Layout>{scale, std::move(**attempt)};
   }
@@ -386,7 +418,7 @@ Result<std::pair<double, Layout>> fit_shrinking(const Problem& p, double scale, 
 
 //! raster_pack for one chart order.
 Result<PackResult> raster_pack_in_order(const std::vector<PackChart>& charts, const PackOptions& options,
-                                        double start, ChartOrder order, RunContext& run) {
+                                        double start, ChartOrder order, MaskCache& cache, RunContext& run) {
   auto problem = make_problem(charts, options, order);
   if (!problem) return std::unexpected(problem.error());
   Problem& p = *problem;
@@ -401,24 +433,24 @@ Result<PackResult> raster_pack_in_order(const std::vector<PackChart>& charts, co
     q.step = std::max(1, p.step / 2);
   }
   const double factor = static_cast<double>(p.resolution) / q.resolution;
-  auto searched = search_scale(q, start / factor, run);
+  auto searched = search_scale(q, start / factor, cache, run);
   if (!searched) return std::unexpected(searched.error());
   const double searched_scale = searched->first;
   if (charts.size() <= kChallengedCharts)
-    UNFOLD_RETURN_IF_ERROR(promote_failed_charts(q, searched->first, searched->second, run));
+    UNFOLD_RETURN_IF_ERROR(promote_failed_charts(q, searched->first, searched->second, cache, run));
   if (!coarse) {
     p.order = q.order;
     return finish(p, searched->first, searched->second);
   }
   const std::vector<std::size_t> order_searched = std::move(p.order);
   p.order = q.order;
-  auto fitted = fit_shrinking(p, searched->first * factor, run);
+  auto fitted = fit_shrinking(p, searched->first * factor, cache, run);
   if (!fitted) return std::unexpected(fitted.error());
   // A promoted order can fit the half-resolution atlas yet need more shrinking at full resolution than the
   // searched one: then the searched order gets its own try, and the larger scale wins.
   if (fitted->first < searched_scale * factor && p.order != order_searched) {
     p.order = order_searched;
-    auto other = fit_shrinking(p, searched_scale * factor, run);
+    auto other = fit_shrinking(p, searched_scale * factor, cache, run);
     if (!other) return std::unexpected(other.error());
     if (other->first > fitted->first) fitted = std::move(other);
   }
@@ -426,8 +458,9 @@ Result<PackResult> raster_pack_in_order(const std::vector<PackChart>& charts, co
 }
 
 //! The layout of problem `p` at `scale` texels per chart unit at full resolution, if every chart finds a place.
-Result<std::optional<PackResult>> raster_pack_at(const Problem& p, double scale, RunContext& run) {
-  auto attempt = try_scale(p, scale, run);
+Result<std::optional<PackResult>> raster_pack_at(const Problem& p, double scale, MaskCache& cache,
+                                                 RunContext& run) {
+  auto attempt = try_scale(p, scale, cache, run);
   if (!attempt) return std::unexpected(attempt.error());
   if (!*attempt) return std::optional<PackResult>{};
   return std::optional<PackResult>{finish(p, scale, **attempt)};
@@ -437,7 +470,8 @@ Result<std::optional<PackResult>> raster_pack_at(const Problem& p, double scale,
 
 Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackOptions& options, double start,
                                RunContext& run) {
-  auto best = raster_pack_in_order(charts, options, start, ChartOrder::box, run);
+  MaskCache cache;
+  auto best = raster_pack_in_order(charts, options, start, ChartOrder::box, cache, run);
   if (!best || charts.size() > kChallengedCharts) return best;
   // Which order wins depends on the charts' shapes: both orders challenge the layout one step of scale above
   // it (the full search ran at half resolution), as long as one of them wins; above kManyChallengesCharts
@@ -455,7 +489,7 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
         if (!problem) return std::unexpected(problem.error());
         problems[o] = std::move(*problem);
       }
-      auto challenger = raster_pack_at(*problems[o], scale, run);
+      auto challenger = raster_pack_at(*problems[o], scale, cache, run);
       if (!challenger) return std::unexpected(challenger.error());
       if (!*challenger) continue;
       best = std::move(**challenger), won = true;
