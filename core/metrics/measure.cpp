@@ -116,16 +116,10 @@ struct WeldKey {
   auto tie() const { return std::tuple(a, b, c, unique); }
 };
 
-//! `leading_ids`: when nonzero, every key's `a` is an id below it, and the keys are bucket-sorted on it.
-std::vector<std::uint32_t> weld(std::vector<WeldKey> keys, std::size_t count, std::size_t leading_ids = 0) {
-  const auto less = [](const WeldKey& x, const WeldKey& y) {
+std::vector<std::uint32_t> weld(std::vector<WeldKey> keys, std::size_t count) {
+  std::sort(keys.begin(), keys.end(), [](const WeldKey& x, const WeldKey& y) {
     return std::tuple(x.a, x.b, x.c, x.unique, x.index) < std::tuple(y.a, y.b, y.c, y.unique, y.index);
-  };
-  if (leading_ids > 0)
-    bucket_sort(
-        keys, leading_ids, [](const WeldKey& k) { return std::size_t(k.a); }, less);
-  else
-    std::sort(keys.begin(), keys.end(), less);
+  });
   std::vector<std::uint32_t> ids(count, kNone);
   std::uint32_t next = 0;
   for (std::size_t i = 0; i < keys.size(); ++i) {
@@ -179,22 +173,44 @@ double uv_extent(const UvLayout& layout, const Analysis& an) {
   return (hi.array() >= lo.array()).all() ? (hi - lo).maxCoeff() : 0.0;
 }
 
-//! Corners on (quantised position, UV on a grid of 1e-6 × max(1, UV extent)). Keyed by position id first, so
-//! that a linear bucket sort does most of the work (a full sort was a quarter of the metrics on 1.4M
-//! triangles); only which corners share an id matters downstream, not the ids' order.
+//! Corners on (quantised position, UV on a grid of 1e-6 × max(1, UV extent)), with the ids a sort of the
+//! keys (position id, u, v, corner) would give. A counting pass groups the corner indices by position id,
+//! and only each group's few corners are sorted: sorting the 4.2M key records of a 1.4M-triangle mesh,
+//! even bucketed on the position, took 1 s, half of the metrics.
 void weld_corners(const UvLayout& layout, Analysis& an) {
   const double step = metrics_detail::kWeldRel * std::max(1.0, uv_extent(layout, an));
-  std::vector<WeldKey> keys;
-  keys.reserve(layout.corner_uv.size());
-  for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
-    if (!(an.flags[t] & kHasUv)) continue;
-    for (int k = 0; k < 3; ++k) {
-      const auto& uv = layout.corner_uv[3 * t + k];
-      keys.push_back({an.position_id[layout.triangles[t][k]], quantise(uv.x(), step), quantise(uv.y(), step),
-                      0, static_cast<std::uint32_t>(3 * t + k)});
+  const std::size_t positions = layout.positions.size();
+  std::vector<std::uint32_t> start(positions + 1, 0);
+  for (std::size_t t = 0; t < layout.triangles.size(); ++t)
+    if (an.flags[t] & kHasUv)
+      for (int k = 0; k < 3; ++k) ++start[an.position_id[layout.triangles[t][k]] + 1];
+  for (std::size_t p = 0; p < positions; ++p) start[p + 1] += start[p];
+  std::vector<std::uint32_t> corners(start[positions]);  // by position id, then corner index
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t t = 0; t < layout.triangles.size(); ++t)
+    if (an.flags[t] & kHasUv)
+      for (int k = 0; k < 3; ++k)
+        corners[fill[an.position_id[layout.triangles[t][k]]]++] = static_cast<std::uint32_t>(3 * t + k);
+  an.corner_id.assign(layout.corner_uv.size(), kNone);
+  std::vector<std::tuple<std::int64_t, std::int64_t, std::uint32_t>> group;  // (u, v, corner)
+  std::uint32_t next = 0;
+  bool first = true;
+  for (std::size_t p = 0; p < positions; ++p) {
+    if (start[p] == start[p + 1]) continue;
+    group.clear();
+    for (std::uint32_t i = start[p]; i < start[p + 1]; ++i) {
+      const Eigen::Vector2d& uv = layout.corner_uv[corners[i]];
+      group.emplace_back(quantise(uv.x(), step), quantise(uv.y(), step), corners[i]);
+    }
+    std::sort(group.begin(), group.end());
+    for (std::size_t j = 0; j < group.size(); ++j) {
+      const bool same = j > 0 && std::get<0>(group[j]) == std::get<0>(group[j - 1]) &&
+                        std::get<1>(group[j]) == std::get<1>(group[j - 1]);
+      if (!first && !same) ++next;
+      first = false;
+      an.corner_id[std::get<2>(group[j])] = next;
     }
   }
-  an.corner_id = weld(std::move(keys), layout.corner_uv.size(), layout.positions.size());
 }
 
 std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
