@@ -10,8 +10,6 @@
 namespace unfold::param_detail {
 namespace {
 
-std::uint64_t half_edge_key(VertexIndex from, VertexIndex to) { return (std::uint64_t{from} << 32) | to; }
-
 std::unexpected<Error> not_a_disc(std::string_view method, const std::string& why) {
   return fail(Errc::unprocessable, std::string(method) + ": the chart is not a disc (" + why + ")");
 }
@@ -63,29 +61,42 @@ std::vector<char> used_vertices(const Chart& chart) {
 }
 
 Result<std::vector<VertexIndex>> disc_boundary_loop(const Chart& chart, std::string_view method) {
-  std::vector<std::uint64_t> half_edges;
-  half_edges.reserve(3 * chart.triangles.size());
+  // The half-edges grouped by their first vertex (a counting pass), each group sorted by the second: the
+  // order of a sort of (from, to) keys, at linear cost, and a twin is looked up among a vertex's few.
+  const std::size_t n = chart.positions.size();
+  std::vector<std::uint32_t> first(n + 1, 0);
   for (const Triangle& t : chart.triangles)
     for (int k = 0; k < 3; ++k) {
       if (t[k] == t[(k + 1) % 3]) return not_a_disc(method, "a triangle repeats a vertex");
-      half_edges.push_back(half_edge_key(t[k], t[(k + 1) % 3]));
+      ++first[t[k] + 1];
     }
-  std::sort(half_edges.begin(), half_edges.end());
-  if (std::adjacent_find(half_edges.begin(), half_edges.end()) != half_edges.end())
-    return not_a_disc(method, "a non-manifold or inconsistently oriented edge");
+  for (std::size_t v = 0; v < n; ++v) first[v + 1] += first[v];
+  std::vector<VertexIndex> to(first[n]);
+  std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
+  for (const Triangle& t : chart.triangles)
+    for (int k = 0; k < 3; ++k) to[fill[t[k]]++] = t[(k + 1) % 3];
+  for (std::size_t v = 0; v < n; ++v) {
+    const auto begin = to.begin() + first[v], end = to.begin() + first[v + 1];
+    std::sort(begin, end);
+    if (std::adjacent_find(begin, end) != end)
+      return not_a_disc(method, "a non-manifold or inconsistently oriented edge");
+  }
+  const auto has_half_edge = [&](VertexIndex from, VertexIndex target) {
+    return std::binary_search(to.begin() + first[from], to.begin() + first[from + 1], target);
+  };
 
   // Boundary half-edges have no twin; each boundary vertex must start exactly one of them.
-  std::vector<VertexIndex> next(chart.positions.size(), kNone);
+  std::vector<VertexIndex> next(n, kNone);
   std::size_t boundary_edges = 0;
   VertexIndex start = kNone;
-  for (const std::uint64_t h : half_edges) {
-    const auto from = static_cast<VertexIndex>(h >> 32), to = static_cast<VertexIndex>(h & 0xFFFFFFFFu);
-    if (std::binary_search(half_edges.begin(), half_edges.end(), half_edge_key(to, from))) continue;
-    if (next[from] != kNone) return not_a_disc(method, "a pinched boundary vertex");
-    next[from] = to;
-    ++boundary_edges;
-    start = std::min(start, from);
-  }
+  for (VertexIndex from = 0; from < n; ++from)
+    for (std::uint32_t i = first[from]; i < first[from + 1]; ++i) {
+      if (has_half_edge(to[i], from)) continue;
+      if (next[from] != kNone) return not_a_disc(method, "a pinched boundary vertex");
+      next[from] = to[i];
+      ++boundary_edges;
+      start = std::min(start, from);
+    }
   if (boundary_edges == 0) return not_a_disc(method, "it is closed: no boundary");
 
   std::vector<VertexIndex> loop;
@@ -99,7 +110,7 @@ Result<std::vector<VertexIndex>> disc_boundary_loop(const Chart& chart, std::str
 
   const std::vector<char> used = used_vertices(chart);
   const auto vertices = static_cast<long long>(std::count(used.begin(), used.end(), 1));
-  const auto edges = static_cast<long long>((half_edges.size() + boundary_edges) / 2);
+  const auto edges = static_cast<long long>((to.size() + boundary_edges) / 2);
   const long long euler = vertices - edges + static_cast<long long>(chart.triangles.size());
   if (!is_connected(chart, used)) return not_a_disc(method, "several connected components");
   if (euler != 1) return not_a_disc(method, "Euler characteristic " + std::to_string(euler) + ", expected 1");

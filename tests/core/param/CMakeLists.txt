@@ -1,4 +1,4 @@
-unfold_add_test(unfold_param_test lscm_test.cpp param_test.cpp planar_projection_test.cpp)
+unfold_add_test(unfold_param_test lscm_test.cpp param_test.cpp planar_projection_test.cpp chart_util_test.cpp)
 unfold_add_test(unfold_sparse_solver_test sparse_solver_test.cpp)
 unfold_add_test(unfold_arap_test arap_test.cpp)
 unfold_add_test(unfold_hybrid_test hybrid_test.cpp)
