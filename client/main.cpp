@@ -7,8 +7,9 @@
 #include "common/heap_tuning.h"
 
 int main(int argc, char** argv) {
-  // One job and exit: keep everything freed for reuse (common/heap_tuning.h).
+  // One job and exit: keep everything freed for reuse, on huge pages (common/heap_tuning.h).
   unfold::keep_freed_memory_for_reuse(std::size_t{2} << 30);
+  unfold::reserve_heap_on_huge_pages(std::size_t{1} << 30);
   auto command = unfold::cli::parse_command_line(argc, argv);
   if (!command) {
     std::fprintf(stderr, "unfold: %s\n", command.error().message.c_str());

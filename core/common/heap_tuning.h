@@ -1,8 +1,8 @@
 #pragma once
-//! Process start-up setting for the executables (unfold, unfold-server); the library itself never calls it.
-//! glibc's malloc maps every block above 128 KiB on its own and unmaps it when it is freed, and it trims
-//! the top of the heap back to the kernel. A job that builds and drops many big arrays therefore faults in
-//! fresh pages again and again. On a 2-core VM a 1.4M-triangle torus took 10.6 s wall this way, and 8.4 s
+//! Process start-up settings for the executables (unfold, unfold-server); the library itself never calls
+//! them. glibc's malloc maps every block above 128 KiB on its own and unmaps it when it is freed, and it
+//! trims the top of the heap back to the kernel. A job that builds and drops many big arrays therefore faults
+//! in fresh pages again and again. On a 2-core VM a 1.4M-triangle torus took 10.6 s wall this way, and 8.4 s
 //! with freed memory kept for reuse.
 
 #include <cstddef>
@@ -14,5 +14,16 @@ namespace unfold {
 //! RSS grew by about 10% on that job, and a long-running process keeps up to that much after a big job.
 //! Returns false when the C library refused a setting, or is not glibc.
 bool keep_freed_memory_for_reuse(std::size_t keep_bytes);
+
+//! Grows the heap by `bytes` of address space now and asks the kernel to back that range with 2 MiB pages
+//! (transparent huge pages, which Debian enables for ranges that ask): a first touch then maps 2 MiB in one
+//! fault instead of 4 KiB. On a 2-core VM a fault took about 10 us, so a job's fresh memory cost more than
+//! its work: 5 MiB of metrics grids took 12 ms to fault in, 0.5 ms on huge pages. Wall time of `unfold
+//! local`: a 5k-triangle sphere 109 -> 88 ms, a 1.4M-triangle torus 11.4 -> 9.4 s; peak RSS unchanged.
+//! Only the main heap: worker threads' arenas keep small pages (one arena for all threads cost the
+//! torus 1.3 s of lock contention while unfolding). Call after keep_freed_memory_for_reuse. Returns false
+//! when no range was advised (not glibc, no heap growth, or a kernel without huge pages).
+bool reserve_heap_on_huge_pages(std::size_t bytes);
+bool back_heap_with_huge_pages(std::size_t bytes);
 
 }  // namespace unfold

@@ -54,6 +54,7 @@ std::vector<std::size_t> parse_threads(const std::string& text) {
 
 int main(int argc, char** argv) {
   unfold::keep_freed_memory_for_reuse(std::size_t{2} << 30);  // as the CLI runs its jobs
+  unfold::reserve_heap_on_huge_pages(std::size_t{1} << 30);
   std::vector<std::filesystem::path> files;
   std::vector<std::size_t> threads{unfold::default_thread_count()};
   for (int i = 1; i < argc; ++i) {
