@@ -173,40 +173,50 @@ double uv_extent(const UvLayout& layout, const Analysis& an) {
   return (hi.array() >= lo.array()).all() ? (hi - lo).maxCoeff() : 0.0;
 }
 
-//! Corners on (quantised position, UV on a grid of 1e-6 × max(1, UV extent)), with the ids a sort of the
-//! keys (position id, u, v, corner) would give. A counting pass groups the corner indices by position id,
-//! and only each group's few corners are sorted: sorting the 4.2M key records of a 1.4M-triangle mesh,
-//! even bucketed on the position, took 1 s, half of the metrics.
-void weld_corners(const UvLayout& layout, Analysis& an) {
-  const double step = metrics_detail::kWeldRel * std::max(1.0, uv_extent(layout, an));
+//! The corners of the triangles with UVs grouped by position id, by a counting pass: group p is
+//! corners[start[p] .. start[p + 1]), in corner order.
+struct CornerGroups {
+  std::vector<std::uint32_t> start, corners;
+};
+
+CornerGroups corners_by_position(const UvLayout& layout, const Analysis& an) {
+  CornerGroups g;
   const std::size_t positions = layout.positions.size();
-  std::vector<std::uint32_t> start(positions + 1, 0);
+  g.start.assign(positions + 1, 0);
   for (std::size_t t = 0; t < layout.triangles.size(); ++t)
     if (an.flags[t] & kHasUv)
-      for (int k = 0; k < 3; ++k) ++start[an.position_id[layout.triangles[t][k]] + 1];
-  for (std::size_t p = 0; p < positions; ++p) start[p + 1] += start[p];
-  std::vector<std::uint32_t> corners(start[positions]);  // by position id, then corner index
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+      for (int k = 0; k < 3; ++k) ++g.start[an.position_id[layout.triangles[t][k]] + 1];
+  for (std::size_t p = 0; p < positions; ++p) g.start[p + 1] += g.start[p];
+  g.corners.resize(g.start[positions]);
+  std::vector<std::uint32_t> fill(g.start.begin(), g.start.end() - 1);
   for (std::size_t t = 0; t < layout.triangles.size(); ++t)
     if (an.flags[t] & kHasUv)
       for (int k = 0; k < 3; ++k)
-        corners[fill[an.position_id[layout.triangles[t][k]]]++] = static_cast<std::uint32_t>(3 * t + k);
+        g.corners[fill[an.position_id[layout.triangles[t][k]]]++] = static_cast<std::uint32_t>(3 * t + k);
+  return g;
+}
+
+//! Corners on (quantised position, UV on a grid of 1e-6 × max(1, UV extent)), with the ids a sort of the
+//! keys (position id, u, v, corner) would give: only each position's few corners are sorted. Sorting the
+//! 4.2M key records of a 1.4M-triangle mesh, even bucketed on the position, took 1 s, half of the metrics.
+void weld_corners(const UvLayout& layout, Analysis& an) {
+  const double step = metrics_detail::kWeldRel * std::max(1.0, uv_extent(layout, an));
+  const CornerGroups groups = corners_by_position(layout, an);
   an.corner_id.assign(layout.corner_uv.size(), kNone);
   std::vector<std::tuple<std::int64_t, std::int64_t, std::uint32_t>> group;  // (u, v, corner)
   std::uint32_t next = 0;
   bool first = true;
-  for (std::size_t p = 0; p < positions; ++p) {
-    if (start[p] == start[p + 1]) continue;
+  for (std::size_t p = 0; p + 1 < groups.start.size(); ++p) {
     group.clear();
-    for (std::uint32_t i = start[p]; i < start[p + 1]; ++i) {
-      const Eigen::Vector2d& uv = layout.corner_uv[corners[i]];
-      group.emplace_back(quantise(uv.x(), step), quantise(uv.y(), step), corners[i]);
+    for (std::uint32_t i = groups.start[p]; i < groups.start[p + 1]; ++i) {
+      const Eigen::Vector2d& uv = layout.corner_uv[groups.corners[i]];
+      group.emplace_back(quantise(uv.x(), step), quantise(uv.y(), step), groups.corners[i]);
     }
     std::sort(group.begin(), group.end());
     for (std::size_t j = 0; j < group.size(); ++j) {
       const bool same = j > 0 && std::get<0>(group[j]) == std::get<0>(group[j - 1]) &&
                         std::get<1>(group[j]) == std::get<1>(group[j - 1]);
-      if (!first && !same) ++next;
+      if (!first && !same) ++next;  // a new key: a new id
       first = false;
       an.corner_id[std::get<2>(group[j])] = next;
     }
