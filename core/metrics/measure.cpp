@@ -173,26 +173,26 @@ double uv_extent(const UvLayout& layout, const Analysis& an) {
   return (hi.array() >= lo.array()).all() ? (hi - lo).maxCoeff() : 0.0;
 }
 
-//! The corners of the triangles with UVs grouped by position id, by a counting pass: group p is
-//! corners[start[p] .. start[p + 1]), in corner order.
+//! The corners of the triangles with UVs grouped by a key of their vertex (below `keys`), by a counting
+//! pass: group k is corners[start[k] .. start[k + 1]), in corner order.
 struct CornerGroups {
   std::vector<std::uint32_t> start, corners;
 };
 
-CornerGroups corners_by_position(const UvLayout& layout, const Analysis& an) {
+template <class KeyOfVertex>
+CornerGroups group_corners(const UvLayout& layout, const Analysis& an, std::size_t keys, KeyOfVertex key_of) {
   CornerGroups g;
-  const std::size_t positions = layout.positions.size();
-  g.start.assign(positions + 1, 0);
+  g.start.assign(keys + 1, 0);
   for (std::size_t t = 0; t < layout.triangles.size(); ++t)
     if (an.flags[t] & kHasUv)
-      for (int k = 0; k < 3; ++k) ++g.start[an.position_id[layout.triangles[t][k]] + 1];
-  for (std::size_t p = 0; p < positions; ++p) g.start[p + 1] += g.start[p];
-  g.corners.resize(g.start[positions]);
+      for (int k = 0; k < 3; ++k) ++g.start[key_of(layout.triangles[t][k]) + 1];
+  for (std::size_t k = 0; k < keys; ++k) g.start[k + 1] += g.start[k];
+  g.corners.resize(g.start[keys]);
   std::vector<std::uint32_t> fill(g.start.begin(), g.start.end() - 1);
   for (std::size_t t = 0; t < layout.triangles.size(); ++t)
     if (an.flags[t] & kHasUv)
       for (int k = 0; k < 3; ++k)
-        g.corners[fill[an.position_id[layout.triangles[t][k]]]++] = static_cast<std::uint32_t>(3 * t + k);
+        g.corners[fill[key_of(layout.triangles[t][k])]++] = static_cast<std::uint32_t>(3 * t + k);
   return g;
 }
 
@@ -201,7 +201,8 @@ CornerGroups corners_by_position(const UvLayout& layout, const Analysis& an) {
 //! 4.2M key records of a 1.4M-triangle mesh, even bucketed on the position, took 1 s, half of the metrics.
 void weld_corners(const UvLayout& layout, Analysis& an) {
   const double step = metrics_detail::kWeldRel * std::max(1.0, uv_extent(layout, an));
-  const CornerGroups groups = corners_by_position(layout, an);
+  const CornerGroups groups =
+      group_corners(layout, an, layout.positions.size(), [&](VertexIndex v) { return an.position_id[v]; });
   an.corner_id.assign(layout.corner_uv.size(), kNone);
   std::vector<std::tuple<std::int64_t, std::int64_t, std::uint32_t>> group;  // (u, v, corner)
   std::uint32_t next = 0;
@@ -341,27 +342,27 @@ double seam_length(const UvLayout& layout, const Analysis& an) {
   return length;
 }
 
-//! Distinct (vertex, UV) pairs used by triangles with UVs, and how many lie inside [0,1]^2.
+//! Distinct (vertex, UV) pairs used by triangles with UVs (-0 and +0 alike), and how many lie inside
+//! [0,1]^2: per vertex, among its few corners, as weld_corners does (not one sort of every corner's record).
 void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics& m) {
-  std::vector<std::tuple<std::uint32_t, double, double>> verts;
-  verts.reserve(layout.corner_uv.size());
-  for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
-    if (!(an.flags[t] & kHasUv)) continue;
-    for (int k = 0; k < 3; ++k) {
-      const auto& uv = layout.corner_uv[3 * t + k];
-      verts.emplace_back(layout.triangles[t][k], uv.x() + 0.0, uv.y() + 0.0);
-    }
-  }
-  using Vert = std::tuple<std::uint32_t, double, double>;
-  bucket_sort(
-      verts, layout.positions.size(), [](const Vert& v) { return std::get<0>(v); }, std::less<Vert>());
-  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  const CornerGroups groups =
+      group_corners(layout, an, layout.positions.size(), [](VertexIndex v) { return v; });
   constexpr double tol = metrics_detail::kInsideTol;
-  m.uv_vertices = verts.size();
-  m.uv_inside = std::count_if(verts.begin(), verts.end(), [](const auto& v) {
-    const double u = std::get<1>(v), w = std::get<2>(v);
-    return u >= -tol && u <= 1 + tol && w >= -tol && w <= 1 + tol;
-  });
+  std::vector<std::pair<double, double>> uvs;
+  m.uv_vertices = m.uv_inside = 0;
+  for (std::size_t v = 0; v + 1 < groups.start.size(); ++v) {
+    uvs.clear();
+    for (std::uint32_t i = groups.start[v]; i < groups.start[v + 1]; ++i) {
+      const Eigen::Vector2d& uv = layout.corner_uv[groups.corners[i]];
+      uvs.emplace_back(uv.x() + 0.0, uv.y() + 0.0);
+    }
+    std::sort(uvs.begin(), uvs.end());
+    uvs.erase(std::unique(uvs.begin(), uvs.end()), uvs.end());
+    m.uv_vertices += uvs.size();
+    m.uv_inside += std::count_if(uvs.begin(), uvs.end(), [](const auto& p) {
+      return p.first >= -tol && p.first <= 1 + tol && p.second >= -tol && p.second <= 1 + tol;
+    });
+  }
 }
 
 //! Whether the boundary of the searched triangles proves them free of overlaps (boundary_certificate.h): all
