@@ -27,7 +27,7 @@ using metrics_detail::TriangleDistortion;
 using metrics_detail::UvCorners;
 
 constexpr std::uint8_t kHasUv = 1, kZero3d = 2, kDegenerateUv = 4, kIncluded = 8;
-constexpr std::size_t kPollEvery = 1 << 16;
+constexpr std::size_t kTrianglesPerTask = 1 << 16;  //!< triangles classified per executor task (each polls once)
 
 //! Everything measured per triangle, plus the welding and chart labels.
 struct Analysis {
@@ -53,11 +53,6 @@ Status validate(const UvLayout& layout) {
   return {};
 }
 
-Status poll(std::size_t i, const RunContext& run) {
-  if ((i + 1) % kPollEvery == 0) return run.check();
-  return {};
-}
-
 Corners3d corners_3d(const UvLayout& layout, std::size_t t) {
   const auto& tri = layout.triangles[t];
   return {layout.positions[tri[0]], layout.positions[tri[1]], layout.positions[tri[2]]};
@@ -68,6 +63,28 @@ UvCorners corners_uv(const UvLayout& layout, std::size_t t) {
 }
 
 bool finite_uv(const Eigen::Vector2d& uv) { return std::isfinite(uv.x()) && std::isfinite(uv.y()); }
+
+//! Flags and Sander's distortion of triangles [first, last), their areas known.
+void classify_triangles(const UvLayout& layout, Analysis& an, double zero3, double zero2, std::size_t first,
+                        std::size_t last) {
+  for (std::size_t t = first; t < last; ++t) {
+    auto& f = an.flags[t];
+    if (an.a3[t] == 0 || an.a3[t] <= zero3) f |= kZero3d;
+    if (!(f & kHasUv)) continue;
+    const double a = std::abs(an.a2[t]);
+    if (a == 0 || a <= zero2) f |= kDegenerateUv;
+    if (f & (kZero3d | kDegenerateUv)) continue;
+    const auto uv = corners_uv(layout, t);
+    const double twice =
+        (uv[1].x() - uv[0].x()) * (uv[2].y() - uv[0].y()) - (uv[2].x() - uv[0].x()) * (uv[1].y() - uv[0].y());
+    if (twice == 0) {
+      f |= kDegenerateUv;
+      continue;
+    }
+    an.distortion[t] = metrics_detail::triangle_distortion(corners_3d(layout, t), uv, an.a3[t]);
+    f |= kIncluded;
+  }
+}
 
 //! Areas, the zero / degenerate classification and Sander's per-triangle distortion.
 Status analyse_triangles(const UvLayout& layout, Analysis& an, const RunContext& run) {
@@ -87,24 +104,15 @@ Status analyse_triangles(const UvLayout& layout, Analysis& an, const RunContext&
     an.flags[t] = kHasUv;
   }
   const double zero3 = metrics_detail::kRelZero * an.sum_a3, zero2 = metrics_detail::kRelZero * an.sum_a2;
-  for (std::size_t t = 0; t < n; ++t) {
-    UNFOLD_RETURN_IF_ERROR(poll(t, run));
-    auto& f = an.flags[t];
-    if (an.a3[t] == 0 || an.a3[t] <= zero3) f |= kZero3d;
-    if (!(f & kHasUv)) continue;
-    const double a = std::abs(an.a2[t]);
-    if (a == 0 || a <= zero2) f |= kDegenerateUv;
-    if (f & (kZero3d | kDegenerateUv)) continue;
-    const auto uv = corners_uv(layout, t);
-    const double twice =
-        (uv[1].x() - uv[0].x()) * (uv[2].y() - uv[0].y()) - (uv[2].x() - uv[0].x()) * (uv[1].y() - uv[0].y());
-    if (twice == 0) {
-      f |= kDegenerateUv;
-      continue;
-    }
-    an.distortion[t] = metrics_detail::triangle_distortion(corners_3d(layout, t), uv, an.a3[t]);
-    f |= kIncluded;
-  }
+  // Each triangle's classification and distortion depend on it alone: blocks of them run as tasks.
+  const std::size_t blocks = (n + kTrianglesPerTask - 1) / kTrianglesPerTask;
+  std::vector<Status> status(blocks);
+  run.executor().parallel_for(blocks, [&](std::size_t b) {
+    status[b] = run.check();
+    if (status[b]) classify_triangles(layout, an, zero3, zero2, b * kTrianglesPerTask,
+                                      std::min(n, (b + 1) * kTrianglesPerTask));
+  });
+  for (const Status& s : status) UNFOLD_RETURN_IF_ERROR(s);
   return {};
 }
 
