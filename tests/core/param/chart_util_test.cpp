@@ -56,6 +56,12 @@ TEST(DiscBoundaryLoop, NamesWhyAChartIsNoDisc) {
   apart.triangles.insert(apart.triangles.end(), {{4, 5, 6}, {4, 6, 7}});
   EXPECT_NE(why(apart).find("more than one boundary loop"), std::string::npos);
 
+  Chart out_of_range = square();
+  out_of_range.triangles.push_back({0, 2, 7});
+  auto loop = param_detail::disc_boundary_loop(out_of_range, "test");
+  ASSERT_FALSE(loop);
+  EXPECT_EQ(loop.error().code, Errc::invalid_argument);
+
   Chart closed;  // a tetrahedron
   closed.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   closed.triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
