@@ -27,7 +27,7 @@ using metrics_detail::TriangleDistortion;
 using metrics_detail::UvCorners;
 
 constexpr std::uint8_t kHasUv = 1, kZero3d = 2, kDegenerateUv = 4, kIncluded = 8;
-constexpr std::size_t kTrianglesPerTask = 1 << 16;  //!< triangles classified per executor task (each polls once)
+constexpr std::size_t kTrianglesPerTask = 1 << 16;  //!< triangles classified per task (each polls once)
 
 //! Everything measured per triangle, plus the welding and chart labels.
 struct Analysis {

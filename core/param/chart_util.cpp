@@ -67,7 +67,8 @@ Result<std::vector<VertexIndex>> disc_boundary_loop(const Chart& chart, std::str
   std::vector<std::uint32_t> first(n + 1, 0);
   for (const Triangle& t : chart.triangles)
     for (int k = 0; k < 3; ++k) {
-      if (t[k] >= n) return fail(Errc::invalid_argument, std::string(method) + ": a triangle index is out of range");
+      if (t[k] >= n)
+        return fail(Errc::invalid_argument, std::string(method) + ": a triangle index is out of range");
       if (t[k] == t[(k + 1) % 3]) return not_a_disc(method, "a triangle repeats a vertex");
       ++first[t[k] + 1];
     }
