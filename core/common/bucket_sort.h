@@ -1,6 +1,7 @@
 #pragma once
 //! Sorting big record arrays (one record per corner, edge or mask row, millions on large meshes) in linear
-//! time: a counting pass on a small leading key, then each bucket alone. The result is exactly std::sort's
+//! time: a counting pass on a small leading key, then each bucket alone; and the counting pass alone, to
+//! group indices by such a key. The result is exactly std::sort's
 //! whenever `less` orders by that key first and is a strict total order, so every figure stays bit-identical.
 
 #include <algorithm>
@@ -22,6 +23,30 @@ void bucket_sort(std::vector<T>& records, std::size_t buckets, Key key, Less les
   for (std::size_t b = 0; b < buckets; ++b)
     if (start[b + 1] - start[b] > 1) std::sort(sorted.begin() + start[b], sorted.begin() + start[b + 1], less);
   records = std::move(sorted);
+}
+
+//! Indices 0 .. n-1 grouped by a small key, in index order within a group (a counting pass): group k is
+//! items[start[k] .. start[k + 1]). For records that only need grouping, this moves 4-byte indices where a
+//! sort would move the records.
+struct IndexGroups {
+  std::vector<std::uint32_t> start;  //!< keys + 1 offsets into items
+  std::vector<std::uint32_t> items;
+};
+
+//! key(i) < keys, or kSkipIndex for an index that belongs to no group.
+inline constexpr std::size_t kSkipIndex = ~std::size_t{0};
+template <class Key>
+IndexGroups group_indices(std::size_t n, std::size_t keys, Key key) {
+  IndexGroups g;
+  g.start.assign(keys + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (const std::size_t k = key(i); k != kSkipIndex) ++g.start[k + 1];
+  for (std::size_t k = 0; k < keys; ++k) g.start[k + 1] += g.start[k];
+  g.items.resize(g.start[keys]);
+  std::vector<std::uint32_t> fill(g.start.begin(), g.start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (const std::size_t k = key(i); k != kSkipIndex) g.items[fill[k]++] = static_cast<std::uint32_t>(i);
+  return g;
 }
 
 }  // namespace unfold

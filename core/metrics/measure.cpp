@@ -181,27 +181,12 @@ double uv_extent(const UvLayout& layout, const Analysis& an) {
   return (hi.array() >= lo.array()).all() ? (hi - lo).maxCoeff() : 0.0;
 }
 
-//! The corners of the triangles with UVs grouped by a key of their vertex (below `keys`), by a counting
-//! pass: group k is corners[start[k] .. start[k + 1]), in corner order.
-struct CornerGroups {
-  std::vector<std::uint32_t> start, corners;
-};
-
+//! The corners (3 t + k) of the triangles with UVs grouped by a key of their vertex, below `keys`.
 template <class KeyOfVertex>
-CornerGroups group_corners(const UvLayout& layout, const Analysis& an, std::size_t keys, KeyOfVertex key_of) {
-  CornerGroups g;
-  g.start.assign(keys + 1, 0);
-  for (std::size_t t = 0; t < layout.triangles.size(); ++t)
-    if (an.flags[t] & kHasUv)
-      for (int k = 0; k < 3; ++k) ++g.start[key_of(layout.triangles[t][k]) + 1];
-  for (std::size_t k = 0; k < keys; ++k) g.start[k + 1] += g.start[k];
-  g.corners.resize(g.start[keys]);
-  std::vector<std::uint32_t> fill(g.start.begin(), g.start.end() - 1);
-  for (std::size_t t = 0; t < layout.triangles.size(); ++t)
-    if (an.flags[t] & kHasUv)
-      for (int k = 0; k < 3; ++k)
-        g.corners[fill[key_of(layout.triangles[t][k])]++] = static_cast<std::uint32_t>(3 * t + k);
-  return g;
+IndexGroups group_corners(const UvLayout& layout, const Analysis& an, std::size_t keys, KeyOfVertex key_of) {
+  return group_indices(3 * layout.triangles.size(), keys, [&](std::size_t c) {
+    return an.flags[c / 3] & kHasUv ? std::size_t{key_of(layout.triangles[c / 3][c % 3])} : kSkipIndex;
+  });
 }
 
 //! Corners on (quantised position, UV on a grid of 1e-6 × max(1, UV extent)), with the ids a sort of the
@@ -209,7 +194,7 @@ CornerGroups group_corners(const UvLayout& layout, const Analysis& an, std::size
 //! 4.2M key records of a 1.4M-triangle mesh, even bucketed on the position, took 1 s, half of the metrics.
 void weld_corners(const UvLayout& layout, Analysis& an) {
   const double step = metrics_detail::kWeldRel * std::max(1.0, uv_extent(layout, an));
-  const CornerGroups groups =
+  const IndexGroups groups =
       group_corners(layout, an, layout.positions.size(), [&](VertexIndex v) { return an.position_id[v]; });
   an.corner_id.assign(layout.corner_uv.size(), kNone);
   std::vector<std::tuple<std::int64_t, std::int64_t, std::uint32_t>> group;  // (u, v, corner)
@@ -218,8 +203,8 @@ void weld_corners(const UvLayout& layout, Analysis& an) {
   for (std::size_t p = 0; p + 1 < groups.start.size(); ++p) {
     group.clear();
     for (std::uint32_t i = groups.start[p]; i < groups.start[p + 1]; ++i) {
-      const Eigen::Vector2d& uv = layout.corner_uv[groups.corners[i]];
-      group.emplace_back(quantise(uv.x(), step), quantise(uv.y(), step), groups.corners[i]);
+      const Eigen::Vector2d& uv = layout.corner_uv[groups.items[i]];
+      group.emplace_back(quantise(uv.x(), step), quantise(uv.y(), step), groups.items[i]);
     }
     std::sort(group.begin(), group.end());
     for (std::size_t j = 0; j < group.size(); ++j) {
@@ -353,7 +338,7 @@ double seam_length(const UvLayout& layout, const Analysis& an) {
 //! Distinct (vertex, UV) pairs used by triangles with UVs (-0 and +0 alike), and how many lie inside
 //! [0,1]^2: per vertex, among its few corners, as weld_corners does (not one sort of every corner's record).
 void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics& m) {
-  const CornerGroups groups =
+  const IndexGroups groups =
       group_corners(layout, an, layout.positions.size(), [](VertexIndex v) { return v; });
   constexpr double tol = metrics_detail::kInsideTol;
   std::vector<std::pair<double, double>> uvs;
@@ -361,7 +346,7 @@ void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics&
   for (std::size_t v = 0; v + 1 < groups.start.size(); ++v) {
     uvs.clear();
     for (std::uint32_t i = groups.start[v]; i < groups.start[v + 1]; ++i) {
-      const Eigen::Vector2d& uv = layout.corner_uv[groups.corners[i]];
+      const Eigen::Vector2d& uv = layout.corner_uv[groups.items[i]];
       uvs.emplace_back(uv.x() + 0.0, uv.y() + 0.0);
     }
     std::sort(uvs.begin(), uvs.end());

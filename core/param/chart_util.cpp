@@ -7,6 +7,8 @@
 #include <numeric>
 #include <string>
 
+#include "common/bucket_sort.h"
+
 namespace unfold::param_detail {
 namespace {
 
@@ -61,22 +63,25 @@ std::vector<char> used_vertices(const Chart& chart) {
 }
 
 Result<std::vector<VertexIndex>> disc_boundary_loop(const Chart& chart, std::string_view method) {
-  // The half-edges grouped by their first vertex (a counting pass), each group sorted by the second: the
-  // order of a sort of (from, to) keys, at linear cost, and a twin is looked up among a vertex's few.
   const std::size_t n = chart.positions.size();
-  std::vector<std::uint32_t> first(n + 1, 0);
   for (const Triangle& t : chart.triangles)
     for (int k = 0; k < 3; ++k) {
       if (t[k] >= n)
         return fail(Errc::invalid_argument, std::string(method) + ": a triangle index is out of range");
       if (t[k] == t[(k + 1) % 3]) return not_a_disc(method, "a triangle repeats a vertex");
-      ++first[t[k] + 1];
     }
-  for (std::size_t v = 0; v < n; ++v) first[v + 1] += first[v];
-  std::vector<VertexIndex> to(first[n]);
-  std::vector<std::uint32_t> fill(first.begin(), first.end() - 1);
-  for (const Triangle& t : chart.triangles)
-    for (int k = 0; k < 3; ++k) to[fill[t[k]]++] = t[(k + 1) % 3];
+  // Half-edge h runs along triangle h / 3 from its corner h % 3. Grouped by their first vertex, each group
+  // sorted by the second: the order of a sort of (from, to) keys at linear cost, and a twin is looked up
+  // among a vertex's few.
+  const IndexGroups by_first = group_indices(3 * chart.triangles.size(), n, [&](std::size_t h) {
+    return std::size_t{chart.triangles[h / 3][h % 3]};
+  });
+  const std::vector<std::uint32_t>& first = by_first.start;
+  std::vector<VertexIndex> to(by_first.items.size());
+  for (std::size_t i = 0; i < to.size(); ++i) {
+    const std::uint32_t h = by_first.items[i];
+    to[i] = chart.triangles[h / 3][(h % 3 + 1) % 3];
+  }
   for (std::size_t v = 0; v < n; ++v) {
     const auto begin = to.begin() + first[v], end = to.begin() + first[v + 1];
     std::sort(begin, end);

@@ -1,0 +1,37 @@
+// bucket_sort orders as std::sort does; group_indices groups indices by key, in index order, skipping some.
+#include "common/bucket_sort.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace unfold {
+namespace {
+
+TEST(BucketSort, OrdersAsStdSortDoes) {
+  std::vector<std::pair<std::uint32_t, int>> records;
+  std::uint64_t state = 3;
+  for (int i = 0; i < 500; ++i) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    records.emplace_back(static_cast<std::uint32_t>((state >> 33) % 17),
+                         static_cast<int>((state >> 45) % 100));
+  }
+  auto expected = records;
+  std::sort(expected.begin(), expected.end());
+  bucket_sort(
+      records, 17, [](const auto& r) { return std::size_t{r.first}; }, std::less<>());
+  EXPECT_EQ(records, expected);
+}
+
+TEST(GroupIndices, GroupsByKeyInIndexOrderAndSkips) {
+  // Key of i: i % 4, except every index divisible by 5, which belongs to no group.
+  const IndexGroups g = group_indices(20, 4, [](std::size_t i) { return i % 5 == 0 ? kSkipIndex : i % 4; });
+  ASSERT_EQ(g.start, (std::vector<std::uint32_t>{0, 4, 8, 12, 16}));
+  EXPECT_EQ(g.items, (std::vector<std::uint32_t>{4, 8, 12, 16, 1, 9, 13, 17, 2, 6, 14, 18, 3, 7, 11, 19}));
+}
+
+}  // namespace
+}  // namespace unfold
