@@ -1,8 +1,8 @@
 #pragma once
 //! Sorting big record arrays (one record per corner, edge or mask row, millions on large meshes) in linear
-//! time: a counting pass on a small leading key, then each bucket alone; and the counting pass alone, to
-//! group indices by such a key. The result is exactly std::sort's
-//! whenever `less` orders by that key first and is a strict total order, so every figure stays bit-identical.
+//! time: a counting pass on a small leading key, then each bucket alone. bucket_sort's result is exactly
+//! std::sort's whenever `less` orders by that key first and is a strict total order, so every figure stays
+//! bit-identical. group_indices is the counting pass alone, for indices that only need grouping.
 
 #include <algorithm>
 #include <cstddef>
