@@ -1,10 +1,12 @@
 #include <chrono>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "client/commands.h"
+#include "client/event_stream.h"
 #include "client/files.h"
 #include "client/submit.h"
 
@@ -100,9 +102,55 @@ std::string idempotency_key(const std::vector<std::uint8_t>& bytes, const std::s
   return text;
 }
 
-// Polls the job until it ends; the final status document.
+// Whether `status` is a job status document (an object with a string "state").
+bool is_status(const json& status) {
+  return status.is_object() && status.contains("state") && status["state"].is_string();
+}
+
+bool is_finished(const json& status) {
+  const std::string state = status["state"].get<std::string>();
+  return state == "succeeded" || state == "failed" || state == "cancelled";
+}
+
+void report_progress(const json& status, const RunContext::ProgressFn& progress) {
+  if (!progress) return;
+  const double fraction =
+      status.contains("progress") && status["progress"].is_number() ? status["progress"].get<double>() : 0.0;
+  const std::string stage =
+      status.contains("stage") && status["stage"].is_string() ? status["stage"].get<std::string>() : "";
+  progress(stage.empty() ? status["state"].get<std::string>() : stage, fraction);
+}
+
+// Follows the job's event stream until it sends a finished status, and returns that status: the end is seen
+// the moment it happens, where polling sleeps out its delay (on a 0.4 s job, polling returned after 0.8 s).
+// Nothing when the stream cannot be had (a server or proxy without it) or ends first; the caller then polls.
+std::optional<json> follow_events(httplib::Client& http, const std::string& location,
+                                  const RunContext::ProgressFn& progress) {
+  EventStreamParser parser;
+  std::optional<json> finished;
+  auto on_event = [&](const ServerEvent& event) {
+    if (event.name != "status") return true;
+    json status = json::parse(event.data, nullptr, false);
+    if (!is_status(status)) return true;
+    if (is_finished(status)) {
+      finished = std::move(status);
+      return false;  // done: the rest of the stream is not needed
+    }
+    report_progress(status, progress);
+    return true;
+  };
+  http.Get(
+      location + "/events", [](const httplib::Response& response) { return response.status == 200; },
+      [&](const char* data, std::size_t size) {
+        return parser.feed({data, size}, on_event);
+      });
+  return finished;
+}
+
+// Waits for the job to end (its event stream, else polling); the final status document.
 Result<json> wait_for_job(httplib::Client& http, const std::string& location, const RetryPolicy& policy,
                           const RunContext::ProgressFn& progress, Failure& failure) {
+  if (auto finished = follow_events(http, location, progress)) return std::move(*finished);
   auto delay = std::chrono::milliseconds(50);
   while (true) {
     Sent sent = send(policy, [&] { return http.Get(location); });
@@ -111,18 +159,12 @@ Result<json> wait_for_job(httplib::Client& http, const std::string& location, co
       return fail(Errc::internal, failure.message);
     }
     json status = json::parse(sent.response->body, nullptr, false);
-    if (!status.is_object() || !status.contains("state") || !status["state"].is_string()) {
+    if (!is_status(status)) {
       failure = {"bad_response", "the server sent a status that is not a job status"};
       return fail(Errc::internal, failure.message);
     }
-    const std::string state = status["state"].get<std::string>();
-    if (state == "succeeded" || state == "failed" || state == "cancelled") return status;
-    const double fraction = status.contains("progress") && status["progress"].is_number()
-                                ? status["progress"].get<double>()
-                                : 0.0;
-    const std::string stage =
-        status.contains("stage") && status["stage"].is_string() ? status["stage"].get<std::string>() : "";
-    if (progress) progress(stage.empty() ? state : stage, fraction);
+    if (is_finished(status)) return status;
+    report_progress(status, progress);
     std::this_thread::sleep_for(delay);
     delay = std::min(delay * 2, std::chrono::milliseconds(500));
   }

@@ -1,4 +1,4 @@
-unfold_add_test(unfold_client_test cli_options_test.cpp uvjudge_agreement_test.cpp submit_test.cpp batch_test.cpp
+unfold_add_test(unfold_client_test cli_options_test.cpp event_stream_test.cpp uvjudge_agreement_test.cpp submit_test.cpp batch_test.cpp
   submit_retry_test.cpp)
 target_link_libraries(unfold_client_test PRIVATE unfold::client PkgConfig::HTTPLIB)
 target_compile_definitions(unfold_client_test PRIVATE UNFOLD_CLI="$<TARGET_FILE:unfold>"

@@ -36,6 +36,9 @@ class FakeServer {
   int busy_polls = 0;           // answer this many status GETs with 503 (no Retry-After) first
   int bad_gateway_results = 0;  // answer this many result GETs with 502 first
   std::string required_key;     // when set, a request without `Bearer required_key` gets 401
+  // GET /v1/jobs/{id}/events: absent (404, as from a server or proxy without it), the running and the
+  // succeeded status, or the running status only (a stream cut short)
+  enum class Events { absent, full, cut } events = Events::absent;
 
   FakeServer() {
     server_.Post("/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) { post(req, res); });
@@ -54,6 +57,23 @@ class FakeServer {
                      {"progress", polls < 2 ? 0.4 : 1.0}};
       res.set_content(status.dump(), "application/json");
     });
+    server_.Get(
+        R"(/v1/jobs/([0-9a-f]{32})/events)", [this](const httplib::Request& req, httplib::Response& res) {
+          if (!authorized(req, res)) return;
+          if (events == Events::absent) {
+            res.status = 404;
+            return;
+          }
+          const std::string id = req.matches[1].str();
+          std::string stream =
+              ": heartbeat\n\nevent: status\ndata: " +
+              json{{"id", id}, {"state", "running"}, {"stage", "pack"}, {"progress", 0.6}}.dump() + "\n\n";
+          if (events == Events::full)
+            stream +=
+                "event: status\ndata: " + json{{"id", id}, {"state", "succeeded"}, {"progress", 1.0}}.dump() +
+                "\n\n";
+          res.set_content(stream, "text/event-stream");
+        });
     server_.Get(R"(/v1/jobs/([0-9a-f]{32})/result)",
                 [this](const httplib::Request& req, httplib::Response& res) {
                   if (!authorized(req, res)) return;
@@ -86,6 +106,12 @@ class FakeServer {
   int posts() {
     std::lock_guard lock(mutex_);
     return posts_;
+  }
+  int status_polls() {
+    std::lock_guard lock(mutex_);
+    int n = 0;
+    for (const auto& [id, polls] : polls_) n += polls;
+    return n;
   }
   std::vector<std::string> authorizations() {
     std::lock_guard lock(mutex_);
@@ -191,6 +217,33 @@ TEST_F(SubmitRetryTest, BusyServerIsRetriedHonouringRetryAfter) {
   EXPECT_EQ(stages, std::vector<std::string>{"segment"});
 }
 
+TEST_F(SubmitRetryTest, TheEventStreamTellsTheEndWithoutPolling) {
+  FakeServer server;
+  server.events = FakeServer::Events::full;
+  command_.server = server.url();
+  std::vector<std::string> stages;
+  const auto outcome = submit_file(file(), command_, policy_,
+                                   [&](std::string_view stage, double) { stages.emplace_back(stage); });
+  ASSERT_TRUE(outcome.succeeded()) << outcome.error_message;
+  EXPECT_EQ(server.status_polls(), 0);
+  EXPECT_TRUE(delays_.empty());
+  EXPECT_EQ(stages, std::vector<std::string>{"pack"});
+  EXPECT_EQ(slurp(scratch_ / "out.glb"), kResultBytes);
+}
+
+TEST_F(SubmitRetryTest, AStreamCutShortFallsBackToPolling) {
+  FakeServer server;
+  server.events = FakeServer::Events::cut;
+  command_.server = server.url();
+  std::vector<std::string> stages;
+  const auto outcome = submit_file(file(), command_, policy_,
+                                   [&](std::string_view stage, double) { stages.emplace_back(stage); });
+  ASSERT_TRUE(outcome.succeeded()) << outcome.error_message;
+  EXPECT_EQ(server.status_polls(), 2);  // running, then succeeded
+  EXPECT_EQ(stages, (std::vector<std::string>{"pack", "segment"}));
+  EXPECT_EQ(slurp(scratch_ / "out.glb"), kResultBytes);
+}
+
 TEST_F(SubmitRetryTest, GivesUpAfterTheRetriesWithOneLine) {
   FakeServer server;
   server.busy_posts = 1000;
@@ -260,7 +313,7 @@ TEST_F(SubmitRetryTest, ApiKeyIsSentAsBearerOnEveryRequest) {
   const auto outcome = submit_file(file(), command_, policy_, nullptr);
   ASSERT_TRUE(outcome.succeeded()) << outcome.error_message;
   const auto seen = server.authorizations();
-  ASSERT_GE(seen.size(), 4u);  // post, polls, result, metrics
+  ASSERT_GE(seen.size(), 5u);  // post, events, polls, result, metrics
   for (const auto& header : seen) EXPECT_EQ(header, "Bearer k-123");
 }
 
