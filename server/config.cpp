@@ -196,8 +196,10 @@ std::string usage() {
          "                        server prints one line 'listening on http://HOST:PORT' to stdout.\n"
          "  --workers N           job worker threads, one job each; 0 = hardware concurrency (default 0)\n"
          "  --threads-per-job N   threads that unfold one job's charts together, 0..256; each worker starts\n"
-         "                        N - 1 helpers once. 0 = hardware concurrency / workers, at least 1 (default\n"
-         "                        0). Results are byte-identical for any N.\n"
+         "                        N - 1 helpers once. 0 = the workers share hardware concurrency - 1\n"
+         "                        helpers, lent to a job while no other job runs: an idle server's job uses\n"
+         "                        every core, a busy one runs one thread per job (default 0). Results are\n"
+         "                        byte-identical for any N.\n"
          "  --data-dir DIR        where each job gets a folder <id>/ with input.bin, options.json,\n"
          "                        request.json, status.json, result.glb (or result.gltf) and metrics.json\n"
          "                        (default ./unfold-data). On startup every job folder is reloaded:\n"
@@ -260,10 +262,9 @@ int effective_workers(const ServerConfig& config) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
-int effective_threads_per_job(const ServerConfig& config) {
-  if (config.threads_per_job > 0) return config.threads_per_job;
+int lone_job_threads() {
   const unsigned hw = std::thread::hardware_concurrency();
-  return std::max(1, static_cast<int>(hw) / effective_workers(config));
+  return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
 }  // namespace unfold::server

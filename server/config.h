@@ -77,7 +77,8 @@ std::string usage();
 //! The worker count to use: config.workers, or the hardware concurrency (at least 1) when 0.
 int effective_workers(const ServerConfig& config);
 
-//! The threads per job to use: config.threads_per_job, or hardware concurrency / workers (at least 1) when 0.
-int effective_threads_per_job(const ServerConfig& config);
+//! With --threads-per-job 0, the threads a job runs on while it is the only one running: every core (at
+//! least 1).
+int lone_job_threads();
 
 }  // namespace unfold::server

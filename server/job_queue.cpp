@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <optional>
 
 #include "pipeline/pipeline.h"
 #include "pool/thread_pool.h"
@@ -20,6 +21,25 @@ double overall_progress(std::string_view stage, double fraction) {
 }
 
 Error cancelled_error() { return Error{Errc::cancelled, "the job was cancelled", {}}; }
+
+//! The shared helpers, for a job while it is the only one running: an idle server's job gets every core,
+//! and a busy one runs no more job threads than it has workers (each job then runs on its worker alone).
+//! Decided per parallel_for, so a job that started alone stops borrowing once a second one starts.
+class LoneJobExecutor final : public Executor {
+ public:
+  LoneJobExecutor(ThreadPool& shared, const std::atomic<std::size_t>& running)
+      : shared_(shared), running_(running) {}
+  void parallel_for(std::size_t n, const std::function<void(std::size_t)>& task) override {
+    if (alone()) return shared_.parallel_for(n, task);
+    for (std::size_t i = 0; i < n; ++i) task(i);
+  }
+  std::size_t concurrency() const override { return alone() ? shared_.concurrency() : 1; }
+
+ private:
+  bool alone() const { return running_.load(std::memory_order_relaxed) <= 1; }
+  ThreadPool& shared_;
+  const std::atomic<std::size_t>& running_;
+};
 
 }  // namespace
 
@@ -47,7 +67,10 @@ JobQueue::JobQueue(const Options& options, Observer observer)
     : observer_(std::move(observer)),
       capacity_(options.capacity),
       timeout_(options.timeout),
-      threads_per_job_(static_cast<std::size_t>(std::max(1, options.threads_per_job))) {
+      threads_per_job_(static_cast<std::size_t>(std::max(0, options.threads_per_job))) {
+  if (threads_per_job_ == 0)
+    shared_pool_ =
+        std::make_unique<ThreadPool>(static_cast<std::size_t>(std::max(1, options.shared_threads)));
   const int count = std::max(1, options.workers);
   workers_.reserve(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) workers_.emplace_back([this] { worker_loop(); });
@@ -202,7 +225,15 @@ std::size_t JobQueue::queued_count() const {
 }
 
 void JobQueue::worker_loop() {
-  ThreadPool pool(threads_per_job_);  // this worker's helpers, for the one job it runs at a time
+  // This worker's own helpers, for the one job it runs at a time, or the shared ones.
+  std::optional<ThreadPool> own;
+  std::optional<LoneJobExecutor> lent;
+  if (shared_pool_) {
+    lent.emplace(*shared_pool_, running_now_);
+  } else {
+    own.emplace(threads_per_job_);
+  }
+  Executor& executor = shared_pool_ ? static_cast<Executor&>(*lent) : *own;
   for (;;) {
     std::string id;
     {
@@ -212,7 +243,7 @@ void JobQueue::worker_loop() {
       id = pending_.front();
       pending_.pop_front();
     }
-    run_one(id, pool);
+    run_one(id, executor);
   }
 }
 
@@ -226,6 +257,7 @@ void JobQueue::run_one(const std::string& id, Executor& executor) {
     job.status.state = JobState::running;
     job.status.started_at = std::chrono::system_clock::now();
     ++running_;
+    ++running_now_;
     work = std::move(job.work);
     job.work = nullptr;
     cancel = job.cancel;
@@ -267,6 +299,7 @@ void JobQueue::finish(const std::string& id, const Status& outcome) {
     std::lock_guard lock(mutex_);
     Job& job = jobs_.at(id);
     --running_;
+    --running_now_;
     job.status.finished_at = std::chrono::system_clock::now();
     if (job.interrupted && !outcome) {
       // drain() stopped it: it goes back to queued, so that a restart runs it from the start

@@ -20,6 +20,10 @@
 #include "common/result.h"
 #include "common/run_context.h"
 
+namespace unfold {
+class ThreadPool;
+}
+
 namespace unfold::server {
 
 enum class JobState { queued, running, succeeded, failed, cancelled };
@@ -55,8 +59,10 @@ class JobQueue {
     //! (and the job with it); zero = none
     std::chrono::milliseconds timeout{0};
     //! threads that run one job's parallel parts: each worker owns a pool of this many (itself included),
-    //! started with the queue, lent to its jobs through RunContext::executor()
+    //! started with the queue, lent to its jobs through RunContext::executor(). 0: the workers share
+    //! `shared_threads` instead, lent to a job only while no other job runs (see LoneJobExecutor)
     int threads_per_job = 1;
+    int shared_threads = 1;
   };
 
   JobQueue(const Options& options, Observer observer);
@@ -118,8 +124,10 @@ class JobQueue {
   std::size_t capacity_;
   std::chrono::milliseconds timeout_;
   std::size_t threads_per_job_;
+  std::unique_ptr<ThreadPool> shared_pool_;  //!< with threads_per_job 0: the helpers lent to a lone job
   std::condition_variable idle_;  //!< signalled when a running job finishes (drain waits on it)
   std::size_t running_ = 0;
+  std::atomic<std::size_t> running_now_{0};  //!< running_, read without the lock by a lone job's executor
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<std::string> pending_;

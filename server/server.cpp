@@ -75,7 +75,8 @@ Server::Server(const ServerConfig& config, JobStore store, JobRunner runner,
   const JobStore* persisted = &store_;
   SharedQueue* shared_queue = shared.get();
   JobQueue::Options options{effective_workers(config_), config_.queue_size,
-                            std::chrono::seconds(config_.job_timeout_s), effective_threads_per_job(config_)};
+                            std::chrono::seconds(config_.job_timeout_s), config_.threads_per_job,
+                            lone_job_threads()};
   CallbackOptions callback_options;
   callback_options.secret = config_.callback_secret;
   callbacks_ = std::make_unique<CallbackSender>(callback_options);

@@ -27,20 +27,14 @@ TEST(Config, DefaultsMatchTheDocumentedOnes) {
   EXPECT_EQ(cl->config.max_body_bytes, 256u << 20);
   EXPECT_EQ(cl->config.queue_size, 64u);
   EXPECT_GE(effective_workers(cl->config), 1);
-  EXPECT_EQ(effective_threads_per_job(cl->config), 1);  // hardware concurrency workers, one thread each
+  EXPECT_EQ(cl->config.threads_per_job, 0);  // the workers share the cores
 }
 
-TEST(Config, ThreadsPerJobShareTheCoresBetweenTheWorkers) {
-  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  auto one = parse({"--workers", "1"});
-  ASSERT_TRUE(one);
-  EXPECT_EQ(effective_threads_per_job(one->config), cores);
-  auto many = parse({"--workers", std::to_string(4 * cores)});
-  ASSERT_TRUE(many);
-  EXPECT_EQ(effective_threads_per_job(many->config), 1);  // never below one
+TEST(Config, ThreadsPerJobDefaultToTheCoresSharedByTheWorkers) {
+  EXPECT_EQ(lone_job_threads(), std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
   auto given = parse({"--workers", "2", "--threads-per-job=3"});
   ASSERT_TRUE(given) << given.error().message;
-  EXPECT_EQ(effective_threads_per_job(given->config), 3);
+  EXPECT_EQ(given->config.threads_per_job, 3);
   EXPECT_FALSE(parse({"--threads-per-job", "-1"}));
   EXPECT_FALSE(parse({"--threads-per-job", "300"}));
   EXPECT_NE(usage().find("--threads-per-job"), std::string::npos);

@@ -59,6 +59,39 @@ TEST(JobQueue, RunsJobsAndReportsEachTransitionInOrder) {
   EXPECT_FALSE(queue.submit("a", [](RunContext&) -> Status { return {}; }));  // ids are unique
 }
 
+TEST(JobQueue, SharedThreadsGoToAJobOnlyWhileItRunsAlone) {
+  JobQueue queue({2, 4, std::chrono::milliseconds(0), 0, 3}, nullptr);
+  std::atomic<bool> started_alone{false}, second_recorded{false}, alone_recorded{false};
+  std::mutex mutex;
+  std::vector<std::size_t> seen;  // the executors' concurrency, in the order the steps below take
+  auto record = [&](RunContext& run) {
+    std::lock_guard lock(mutex);
+    seen.push_back(run.executor().concurrency());
+  };
+  auto wait_for = [](const std::atomic<bool>& flag) {
+    while (!flag.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  };
+  queue.submit("alone", [&](RunContext& run) -> Status {
+    record(run);  // 1: alone
+    started_alone = true;
+    wait_for(second_recorded);
+    record(run);  // 3: the second job still runs
+    alone_recorded = true;
+    return {};
+  });
+  ASSERT_TRUE(eventually([&] { return started_alone.load(); }));
+  queue.submit("second", [&](RunContext& run) -> Status {
+    record(run);  // 2
+    second_recorded = true;
+    wait_for(alone_recorded);
+    return {};
+  });
+  ASSERT_TRUE(in_state(queue, "alone", JobState::succeeded));
+  ASSERT_TRUE(in_state(queue, "second", JobState::succeeded));
+  std::lock_guard lock(mutex);
+  EXPECT_EQ(seen, (std::vector<std::size_t>{3, 1, 1}));  // all three threads alone, its worker only with two
+}
+
 TEST(JobQueue, ErrorsFailTheJobAndExceptionsAreCaught) {
   JobQueue queue({1, 4}, nullptr);
   queue.submit("bad", [](RunContext&) -> Status { return fail(Errc::unprocessable, "no triangles"); });
