@@ -10,7 +10,8 @@ RUN apt-get update -qq \
       libcpp-httplib0.11 libdraco7 libtinygltf2d libcholmod3 libopenblas0-pthread libssl3 zlib1g libbrotli1 libhiredis0.14 curl ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --create-home --home-dir /var/lib/unfold unfold
-COPY --from=build /src/build/server/unfold-server /src/build/client/unfold /usr/local/bin/
+COPY --from=build /src/build/server/unfold-server /src/build/client/unfold /src/build/client/unfold-submit \
+  /usr/local/bin/
 USER unfold
 WORKDIR /var/lib/unfold
 # CHOLMOD may start OpenMP threads inside large factorizations; the server's workers are the parallelism.

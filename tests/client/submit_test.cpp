@@ -116,6 +116,24 @@ TEST_F(SubmitTest, UnreachableServerFailsWithOneLine) {
   EXPECT_NE(outcome.stderr_text.find("cannot reach"), std::string::npos) << outcome.stderr_text;
 }
 
+// `unfold submit` runs the unfold-submit beside it; a copy of `unfold` alone says so in one line.
+TEST_F(SubmitTest, SubmitWithoutItsHelperFailsWithOneLine) {
+  const fs::path alone = scratch_ / "alone";
+  fs::create_directories(alone);
+  fs::copy_file(UNFOLD_CLI, alone / "unfold");
+  const fs::path err = scratch_ / "err.txt";
+  const std::string command =
+      "'" + (alone / "unfold").string() + "' submit in.glb -o out.glb 2>'" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const auto bytes = corpus::read_file(err);
+  const std::string text(bytes.begin(), bytes.end());
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  EXPECT_EQ(text.rfind("unfold: ", 0), 0u) << text;
+  EXPECT_NE(text.find((alone / "unfold-submit").string()), std::string::npos) << text;
+}
+
 TEST_F(SubmitTest, BatchOfTwoWithTwoJobsEqualsLocalBatch) {
   const std::vector<std::string> rels = {"assets/Duck.glb", "draco/CesiumMan_draco.glb"};
   for (const auto& rel : rels)
