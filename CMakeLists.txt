@@ -19,15 +19,31 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(draco REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-find_library(CHOLMOD_LIBRARY NAMES cholmod REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(TINYGLTF_LIBRARY NAMES tinygltf REQUIRED)
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 
-# CHOLMOD as one imported target (Debian ships no CMake config for it).
-add_library(unfold_cholmod INTERFACE)
-target_include_directories(unfold_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(unfold_cholmod INTERFACE ${CHOLMOD_LIBRARY})
+# SuiteSparse (CHOLMOD, UMFPACK) and draco link from the static archives their Debian -dev packages ship:
+# resolved at link time, they spare every process start the dynamic loader's symbol lookups (about 2 ms of
+# the 58 ms `unfold local` takes on a 5k-triangle mesh). An archive names none of its dependencies, so
+# unfold_suitesparse lists them, in link order: METIS, LAPACK and BLAS (OpenBLAS), OpenMP.
+foreach(lib umfpack cholmod amd camd colamd ccolamd suitesparseconfig)
+  string(TOUPPER ${lib} name)
+  find_library(${name}_ARCHIVE NAMES lib${lib}.a REQUIRED)
+  list(APPEND SUITESPARSE_ARCHIVES ${${name}_ARCHIVE})
+endforeach()
+find_library(METIS_LIBRARY NAMES metis libmetis.so.5 REQUIRED)  # libmetis5 ships no libmetis.so link
+find_library(LAPACK_LIBRARY NAMES lapack REQUIRED)
+find_library(BLAS_LIBRARY NAMES blas REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+add_library(unfold_suitesparse INTERFACE)
+target_include_directories(unfold_suitesparse SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(unfold_suitesparse INTERFACE ${SUITESPARSE_ARCHIVES} ${METIS_LIBRARY} ${LAPACK_LIBRARY}
+  ${BLAS_LIBRARY} OpenMP::OpenMP_CXX m)
+find_library(DRACO_ARCHIVE NAMES libdraco.a REQUIRED)
+add_library(unfold_draco INTERFACE)
+target_include_directories(unfold_draco SYSTEM INTERFACE $<TARGET_PROPERTY:draco::draco,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(unfold_draco INTERFACE ${DRACO_ARCHIVE} Threads::Threads)
 
 # Warnings for our own targets only.
 add_library(unfold_warnings INTERFACE)
