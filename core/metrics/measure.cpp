@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -27,6 +29,9 @@ using metrics_detail::TriangleDistortion;
 using metrics_detail::UvCorners;
 
 constexpr std::uint8_t kHasUv = 1, kZero3d = 2, kDegenerateUv = 4, kIncluded = 8;
+//! How long a figures task that is done waits for the chart labels to help with the page raster: the labels
+//! come a millisecond or two after the other tasks on a small mesh, and the raster then takes several.
+constexpr std::chrono::milliseconds kRasterPatience{20};
 constexpr std::size_t kTrianglesPerTask = 1 << 16;  //!< triangles classified per task (each polls once)
 
 //! Everything measured per triangle, plus the welding and chart labels.
@@ -502,14 +507,19 @@ std::vector<std::uint32_t> chart_pages(const UvLayout& layout, const Analysis& a
   return pages;
 }
 
-Status packing_figures(const UvLayout& layout, const Analysis& an, const MetricsOptions& options, AtlasMetrics& m,
-                       const RunContext& run) {
+bool rasterized(const MetricsOptions& options) {
+  return options.raster && options.resolution <= kMaxRasterResolution;
+}
+
+//! `raster`: started, when rasterized(options).
+Status packing_figures(const UvLayout& layout, const Analysis& an, const MetricsOptions& options,
+                       metrics_detail::PageRaster* raster_steps, AtlasMetrics& m, const RunContext& run) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   m.coverage = nan, m.gutter_texels = nan;
   for (std::size_t t = 0; t < an.chart.size() && !layout.page.empty(); ++t)
     if (an.chart[t] != kNone) m.pages = std::max(m.pages, layout.page[t] + 1);
-  if (!options.raster || options.resolution > kMaxRasterResolution) return {};
-  auto raster = metrics_detail::raster_figures(layout, an.chart, options.resolution, run);
+  if (!raster_steps) return {};
+  auto raster = raster_steps->finish(run);
   if (!raster) return std::unexpected(raster.error());
   m.pages = raster->pages;
   m.covered_texels = raster->covered;
@@ -569,8 +579,23 @@ Status chart_level_figures(const UvLayout& layout, Analysis& an, const MetricsOp
       m.chart_metrics.back().page = pages[c];
     }
   }
-  UNFOLD_RETURN_IF_ERROR(run.check());
-  return packing_figures(layout, an, options, m, run);
+  return {};
+}
+
+//! One of the three groups of figures that read only the triangles' analysis (see measure_atlas).
+Status figures_task(std::size_t task, const UvLayout& layout, Analysis& an, const MetricsOptions& options,
+                    AtlasMetrics& m, metrics_detail::OverlapSearchResult& overlaps, const RunContext& run) {
+  if (task == 0) return chart_level_figures(layout, an, options, m, run);
+  if (task == 2) {
+    count_uv_vertices(layout, an, m);
+    distortion_figures(an, m);
+    return {};
+  }
+  if (!options.overlaps) return {};
+  auto found = count_overlaps(layout, an.flags, options, run);
+  if (!found) return std::unexpected(found.error());
+  overlaps = *found;
+  return {};
 }
 
 // Runs `task` and turns an escaping exception (out of memory) into an Error: executor tasks must not throw.
@@ -596,24 +621,23 @@ Result<AtlasMetrics> measure_atlas(const UvLayout& layout, const MetricsOptions&
   AtlasMetrics m;
   m.resolution = options.resolution;
   metrics_detail::OverlapSearchResult overlaps;
+  // The page raster (coverage, gutter) needs the chart labels; the chart-level task starts it, and each task
+  // then helps with its bands of rows: the raster was most of a small mesh's metrics (10 of 15 ms on a
+  // 9k-triangle torus), and it no longer waits for the other tasks nor they for it.
+  std::optional<metrics_detail::PageRaster> raster;
+  if (rasterized(options)) raster.emplace(layout, options.resolution);
   Status status[3];
   const RunContext quiet = run.without_progress();
   run.executor().parallel_for(3, [&](std::size_t task) {
-    status[task] = guarded([&]() -> Status {
-      if (task == 0) return chart_level_figures(layout, an, options, m, quiet);
-      if (task == 2) {
-        count_uv_vertices(layout, an, m);
-        distortion_figures(an, m);
-        return {};
-      }
-      if (!options.overlaps) return {};
-      auto found = count_overlaps(layout, an.flags, options, quiet);
-      if (!found) return std::unexpected(found.error());
-      overlaps = *found;
-      return {};
-    });
+    status[task] = guarded([&] { return figures_task(task, layout, an, options, m, overlaps, quiet); });
+    if (!raster) return;
+    if (task == 0 && status[0])
+      status[0] = guarded([&]() -> Status { return raster->start(an.chart), Status{}; });
+    if (task == 0 && !status[0]) raster->abandon();
+    if (status[task]) raster->help(quiet, kRasterPatience);
   });
   for (const Status& s : status) UNFOLD_RETURN_IF_ERROR(s);
+  UNFOLD_RETURN_IF_ERROR(packing_figures(layout, an, options, raster ? &*raster : nullptr, m, quiet));
   m.fraction_inside = m.uv_vertices ? static_cast<double>(m.uv_inside) / m.uv_vertices : 1.0;
   m.packing_efficiency = m.uv_vertices && m.uv_inside == m.uv_vertices ? m.uv_area : 0.0;
   m.overlapping_pairs = overlaps.pairs;

@@ -2,12 +2,20 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
 #include <numeric>
+#include <optional>
+#include <span>
 #include <vector>
 
 namespace unfold::metrics_detail {
 namespace {
+
+constexpr int kBandRows = 64;  //!< rows per band of a page's raster, a task each
 
 //! A triangle in texel coordinates of its page, counter-clockwise.
 struct TexelTriangle {
@@ -85,6 +93,33 @@ std::pair<int, int> exact_run(const std::array<Edge, 3>& e, const std::array<dou
   return {a, b};
 }
 
+//! A band of a page's rows, inclusive: the raster runs band by band on the executor, each band's texels
+//! written by one task only.
+struct Rows {
+  int lo = 0, hi = -1;
+};
+
+//! What one band's raster found: its newly covered centers, and which charts touched it.
+struct BandTally {
+  std::uint64_t covered = 0;
+  bool conflict = false;  //!< two charts touched one texel
+  int labels = 0;         //!< distinct charts that touched the band, counted up to 2
+  std::uint32_t first_label = kNone;
+
+  void saw(std::uint32_t chart) {
+    if (labels == 0)
+      first_label = chart, labels = 1;
+    else if (labels == 1 && chart != first_label)
+      labels = 2;
+  }
+  void merge(const BandTally& o) {
+    covered += o.covered;
+    conflict |= o.conflict;
+    if (o.labels > 0) saw(o.first_label);
+    if (o.labels > 1) labels = 2;
+  }
+};
+
 //! One page's grids: the centers covered, and the chart that touches each texel.
 class PageGrid {
  public:
@@ -92,23 +127,24 @@ class PageGrid {
       : r_(resolution), covered_(static_cast<std::size_t>(resolution) * resolution, 0),
         owner_(covered_.size(), kNone) {}
 
+  int resolution() const { return r_; }
+
   //! Clears the grids for the next page (they start clear: a page's fill costs as much as its raster).
   void reset() {
-    if (covered_count_ == 0 && labels_ == 0) return;
+    if (!dirty_) return;
     std::fill(covered_.begin(), covered_.end(), 0);
     std::fill(owner_.begin(), owner_.end(), kNone);
-    conflict_ = false;
-    labels_ = 0;
-    first_label_ = kNone;
-    covered_count_ = 0;
+    dirty_ = false;
   }
+  void mark_dirty() { dirty_ = true; }
 
-  //! Centers inside the closed triangle (uvjudge uses a top-left rule; a grid counts a shared center once).
-  void cover_centers(const TexelTriangle& t) {
+  //! Centers inside the closed triangle on `rows` (uvjudge uses a top-left rule; a grid counts a shared
+  //! center once).
+  void cover_centers(const TexelTriangle& t, Rows rows, BandTally& tally) {
     const auto e = edges_of(t);
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 0.5, lo.y() - 0.5, hi.x() - 0.5, hi.y() - 0.5, r_);
-    for (int y = b.y0; y <= b.y1; ++y) {
+    for (int y = std::max(b.y0, rows.lo); y <= std::min(b.y1, rows.hi); ++y) {
       const double qy = y + 0.5;
       std::array<double, 3> k;  // edge value at texel x: a x + k
       for (int i = 0; i < 3; ++i) k[i] = 0.5 * e[i].a + e[i].b * qy + e[i].c;
@@ -119,18 +155,19 @@ class PageGrid {
       std::uint8_t* row = covered_.data() + index(0, y);
       int fresh = 0;
       for (int x = x0; x <= x1; ++x) fresh += row[x] == 0;
-      covered_count_ += fresh;
+      tally.covered += fresh;
       if (x0 <= x1) std::fill(row + x0, row + x1 + 1, std::uint8_t{1});
     }
   }
 
-  //! Texels whose closed square the closed triangle touches (separating axes: the box, then the 3 edges).
-  void touch(const TexelTriangle& t, std::uint32_t chart) {
+  //! Texels on `rows` whose closed square the closed triangle touches (separating axes: the box, then the
+  //! 3 edges).
+  void touch(const TexelTriangle& t, std::uint32_t chart, Rows rows, BandTally& tally) {
     const auto e = edges_of(t);
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 1.0, lo.y() - 1.0, hi.x(), hi.y(), r_);
     const double slack = -1e-9 * (t.twice_area + 1);
-    for (int y = b.y0; y <= b.y1; ++y) {
+    for (int y = std::max(b.y0, rows.lo); y <= std::min(b.y1, rows.hi); ++y) {
       std::array<double, 3> k;  // at the square's corner furthest along the edge's inner normal: a x + k
       for (int i = 0; i < 3; ++i)
         k[i] = (e[i].a > 0 ? e[i].a : 0.0) + e[i].b * (y + (e[i].b > 0 ? 1.0 : 0.0)) + e[i].c - slack;
@@ -139,19 +176,15 @@ class PageGrid {
           if (edge.at(x + (edge.a > 0 ? 1.0 : 0.0), y + (edge.b > 0 ? 1.0 : 0.0)) < slack) return false;
         return true;
       });
-      if (x0 <= x1) claim_run(y, x0, x1, chart);
+      if (x0 <= x1) claim_run(y, x0, x1, chart, tally);
     }
   }
 
-  std::uint64_t covered() const { return covered_count_; }
-  bool two_charts() const { return labels_ >= 2; }
-
-  //! Squared distance of the closest texel centers of two charts (0 when two charts share a texel), or
-  //! `cap2` when none is closer than that.
-  int closest_pair(int cap2) const {
-    if (conflict_) return 0;
+  //! Squared distance of the closest texel centers of two charts with the lower one on `rows`, or `cap2`
+  //! when none is closer than that. Reads the rows above too: the whole page must be rasterized.
+  int closest_pair(int cap2, Rows rows) const {
     int best = cap2;
-    for (int y = 0; y < r_; ++y)
+    for (int y = rows.lo; y <= rows.hi; ++y)
       for (int x = 0; x < r_; ++x) {
         const std::uint32_t c = owner_[index(x, y)];
         if (c == kNone || !on_boundary(x, y, c)) continue;
@@ -164,10 +197,7 @@ class PageGrid {
   int r_;
   std::vector<std::uint8_t> covered_;
   std::vector<std::uint32_t> owner_;
-  bool conflict_ = false;
-  int labels_ = 0;
-  std::uint32_t first_label_ = kNone;
-  std::uint64_t covered_count_ = 0;
+  bool dirty_ = false;
 
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * r_ + x; }
 
@@ -177,16 +207,15 @@ class PageGrid {
 
   //! Texels [x0, x1] of row y touched by `chart`. A texel another chart touched is a conflict, after which
   //! closest_pair reads no owner, so the last claim may overwrite it.
-  void claim_run(int y, int x0, int x1, std::uint32_t chart) {
+  void claim_run(int y, int x0, int x1, std::uint32_t chart, BandTally& tally) {
     std::uint32_t* row = owner_.data() + index(0, y);
     int foreign = 0;  // branch-free, so that the loop vectorizes
     for (int x = x0; x <= x1; ++x) {
       foreign |= (row[x] != kNone) & (row[x] != chart);
       row[x] = chart;
     }
-    conflict_ |= foreign != 0;
-    if (labels_ == 0) first_label_ = chart, labels_ = 1;
-    else if (labels_ == 1 && chart != first_label_) labels_ = 2;
+    tally.conflict |= foreign != 0;
+    tally.saw(chart);
   }
 
   //! A texel with a 4-neighbour outside its chart: the closest pair of two charts is made of such texels.
@@ -217,41 +246,175 @@ class PageGrid {
   }
 };
 
+//! One page's triangles sorted into bands of kBandRows rows, each band rasterized by one task at a time, in
+//! any order and on any thread: a texel's owner is the last chart to claim it in input order (each band
+//! keeps that order), and every figure is a sum, an OR or a minimum, so the grids and the merged tally are
+//! those of one pass over the triangles.
+class PageBands {
+ public:
+  PageBands(const UvLayout& layout, std::span<const std::uint32_t> chart,
+            std::span<const std::uint32_t> triangles, PageGrid& grid)
+      : layout_(layout), chart_(chart), grid_(grid) {
+    const int r = grid.resolution();
+    for (int y = 0; y < r; y += kBandRows) rows_.push_back({y, std::min(r, y + kBandRows) - 1});
+    triangles_.resize(rows_.size());
+    for (std::uint32_t t : triangles) {
+      TexelTriangle tri;
+      if (chart[t] == kNone || !to_texels(layout, t, r, tri)) continue;
+      // The rows cover_centers and touch can reach (touch's box starts a texel lower), clipped like theirs.
+      const double lo = std::min({tri.p[0].y(), tri.p[1].y(), tri.p[2].y()}) - 1.0;
+      const double hi = std::max({tri.p[0].y(), tri.p[1].y(), tri.p[2].y()});
+      const int y0 = std::max(0, static_cast<int>(std::ceil(lo)));
+      const int y1 = std::min(r - 1, static_cast<int>(std::floor(hi)));
+      for (int b = y0 / kBandRows; y0 <= y1 && b <= y1 / kBandRows; ++b) triangles_[b].push_back(t);
+    }
+    tallies_.resize(rows_.size());
+    status_.resize(rows_.size());
+    grid.mark_dirty();
+  }
+
+  std::size_t size() const { return rows_.size(); }
+
+  //! Rasterizes band b (once; b < size()).
+  void raster(std::size_t b, const RunContext& run) {
+    BandTally tally;  // local: the tallies of neighbouring bands share a cache line
+    const std::vector<std::uint32_t>& triangles = triangles_[b];
+    for (std::size_t i = 0; i < triangles.size(); ++i) {
+      if (i % 4096 == 0 && !(status_[b] = run.check())) return;
+      TexelTriangle tri;
+      to_texels(layout_, triangles[i], grid_.resolution(), tri);
+      grid_.cover_centers(tri, rows_[b], tally);
+      grid_.touch(tri, chart_[triangles[i]], rows_[b], tally);
+    }
+    tallies_[b] = tally;
+  }
+
+  //! Claims bands not yet taken and rasterizes them, until none is left.
+  void help(const RunContext& run) {
+    for (std::size_t b; (b = next_.fetch_add(1)) < rows_.size();) raster(b, run);
+  }
+
+  //! Once every band is rasterized: the page's tally, and its closest pair of charts (squared texels, below
+  //! `best`) with the bands on the executor.
+  Result<std::pair<BandTally, int>> finish(int best, const RunContext& run) const {
+    BandTally out;
+    for (std::size_t b = 0; b < rows_.size(); ++b) {
+      UNFOLD_RETURN_IF_ERROR(status_[b]);
+      out.merge(tallies_[b]);
+    }
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    if (out.labels < 2) return std::pair{out, best};
+    if (out.conflict) return std::pair{out, 0};
+    std::vector<int> closest(rows_.size(), best);
+    run.executor().parallel_for(rows_.size(),
+                                [&](std::size_t b) { closest[b] = grid_.closest_pair(best, rows_[b]); });
+    return std::pair{out, *std::min_element(closest.begin(), closest.end())};
+  }
+
+ private:
+  const UvLayout& layout_;
+  std::span<const std::uint32_t> chart_;
+  PageGrid& grid_;
+  std::vector<Rows> rows_;
+  std::vector<std::vector<std::uint32_t>> triangles_;  //!< per band, in input order
+  std::vector<BandTally> tallies_;
+  std::vector<Status> status_;
+  std::atomic<std::size_t> next_{0};
+};
+
 }  // namespace
 
-Result<RasterFigures> raster_figures(const UvLayout& layout, std::span<const std::uint32_t> chart, int resolution,
-                                     const RunContext& run) {
-  RasterFigures out;
+struct PageRaster::State {
+  State(const UvLayout& l, int r) : layout(l), resolution(r) {}
+  const UvLayout& layout;
+  int resolution;
+  std::span<const std::uint32_t> chart;
+  std::vector<std::uint32_t> order;     //!< triangles by page, in input order within a page
+  std::vector<std::size_t> page_start;  //!< where each page's triangles start in `order`, and the end
+  std::optional<PageGrid> grid;
+  std::unique_ptr<PageBands> first;  //!< the first page's bands, once start() made them
+  std::atomic<bool> started{false};
+  std::mutex mutex;
+  std::condition_variable begun;  //!< start() or abandon() happened
+  bool abandoned = false;
+};
+
+PageRaster::PageRaster(const UvLayout& layout, int resolution)
+    : state_(std::make_unique<State>(layout, resolution)) {}
+
+PageRaster::~PageRaster() = default;
+
+void PageRaster::start(std::span<const std::uint32_t> chart) {
+  State& s = *state_;
+  const UvLayout& layout = s.layout;
   const std::size_t n = layout.triangles.size();
-  std::uint32_t last = 0;
-  for (std::size_t t = 0; t < n && !layout.page.empty(); ++t)
-    if (chart[t] != kNone) last = std::max(last, layout.page[t]);
-  out.pages = last + 1;
-  // Triangles grouped by page, in input order within a page.
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
+  s.chart = chart;
+  s.order.resize(n);
+  std::iota(s.order.begin(), s.order.end(), 0u);
   if (!layout.page.empty())
-    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return layout.page[a] < layout.page[b]; });
-  PageGrid grid(resolution);
+    std::stable_sort(s.order.begin(), s.order.end(),
+                     [&](auto a, auto b) { return layout.page[a] < layout.page[b]; });
+  for (std::size_t k = 0; k < n; ++k)
+    if (k == 0 || (!layout.page.empty() && layout.page[s.order[k]] != layout.page[s.order[k - 1]]))
+      s.page_start.push_back(k);
+  s.page_start.push_back(n);
+  s.grid.emplace(s.resolution);
+  if (s.page_start.size() > 1) {
+    const std::span<const std::uint32_t> page(s.order.data(), s.page_start[1]);
+    s.first = std::make_unique<PageBands>(layout, chart, page, *s.grid);
+  }
+  {
+    std::lock_guard lock(s.mutex);
+    s.started.store(true, std::memory_order_release);
+  }
+  s.begun.notify_all();
+}
+
+void PageRaster::abandon() {
+  {
+    std::lock_guard lock(state_->mutex);
+    state_->abandoned = true;
+  }
+  state_->begun.notify_all();
+}
+
+void PageRaster::help(const RunContext& run, std::chrono::milliseconds patience) {
+  State& s = *state_;
+  if (!s.started.load(std::memory_order_acquire)) {
+    std::unique_lock lock(s.mutex);
+    s.begun.wait_for(lock, patience, [&] { return s.started.load() || s.abandoned; });
+  }
+  if (s.started.load(std::memory_order_acquire) && s.first) s.first->help(run);
+}
+
+Result<RasterFigures> PageRaster::finish(const RunContext& run) {
+  State& s = *state_;
+  if (!s.started.load(std::memory_order_acquire))
+    return fail(Errc::internal, "metrics: the raster finished before it started");
+  RasterFigures out;
+  const std::size_t n = s.layout.triangles.size();
+  std::uint32_t last = 0;
+  for (std::size_t t = 0; t < n && !s.layout.page.empty(); ++t)
+    if (s.chart[t] != kNone) last = std::max(last, s.layout.page[t]);
+  out.pages = last + 1;
   const int cap2 = static_cast<int>(kGutterCap * kGutterCap) + 1;
   int best = cap2;
   bool any_pair = false;
-  for (std::size_t k = 0; k < n;) {
-    const std::uint32_t page = layout.page.empty() ? 0 : layout.page[order[k]];
-    grid.reset();
-    for (; k < n && (layout.page.empty() || layout.page[order[k]] == page); ++k) {
-      if (k % 4096 == 0) UNFOLD_RETURN_IF_ERROR(run.check());
-      const std::uint32_t t = order[k];
-      TexelTriangle tri;
-      if (chart[t] == kNone || !to_texels(layout, t, resolution, tri)) continue;
-      grid.cover_centers(tri);
-      grid.touch(tri, chart[t]);
+  for (std::size_t p = 0; p + 1 < s.page_start.size(); ++p) {
+    std::unique_ptr<PageBands> bands = std::move(s.first);
+    if (p > 0) {  // later pages reuse the grid, one after the other
+      s.grid->reset();
+      const std::span<const std::uint32_t> page(s.order.data() + s.page_start[p],
+                                                s.page_start[p + 1] - s.page_start[p]);
+      bands = std::make_unique<PageBands>(s.layout, s.chart, page, *s.grid);
     }
-    UNFOLD_RETURN_IF_ERROR(run.check());
-    out.covered += grid.covered();
-    if (!grid.two_charts()) continue;
+    run.executor().parallel_for(bands->size(), [&](std::size_t) { bands->help(run); });  // whatever is left
+    auto page = bands->finish(best, run);
+    if (!page) return std::unexpected(page.error());
+    out.covered += page->first.covered;
+    if (page->first.labels < 2) continue;
     any_pair = true;
-    best = std::min(best, grid.closest_pair(best));
+    best = std::min(best, page->second);
   }
   if (any_pair) {
     out.capped = best >= cap2;

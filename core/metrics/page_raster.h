@@ -2,8 +2,10 @@
 //! The raster figures of an atlas, as uvjudge defines them (its README, "Packing" and "Gutter"), page by
 //! page: texel centers covered (coverage) and the smallest gap between two charts' touched texels (gutter).
 
+#include <chrono>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <span>
 
 #include "common/result.h"
@@ -19,9 +21,34 @@ struct RasterFigures {
   bool capped = false;        //!< the gutter is kGutterCap because no two charts came closer
 };
 
-//! `chart`: per triangle, its chart label (kNone: the triangle has no UV and is ignored). Only the part of
-//! each page inside its unit square is rasterized, at `resolution` texels a side.
-Result<RasterFigures> raster_figures(const UvLayout& layout, std::span<const std::uint32_t> chart, int resolution,
-                                     const RunContext& run);
+//! The raster figures of an atlas in steps, for a caller whose threads have other work: the raster of the
+//! first page runs in bands of rows that any thread may take between start() and finish(). The thread that
+//! labelled the charts starts it and helps, threads free early help, and finish() does what is left. The
+//! figures are the same whoever rasterized which band. Only the part of each page inside its unit square is
+//! rasterized, at `resolution` texels a side.
+class PageRaster {
+ public:
+  PageRaster(const UvLayout& layout, int resolution);  //!< `layout` must outlive the raster
+  ~PageRaster();
+  PageRaster(const PageRaster&) = delete;
+  PageRaster& operator=(const PageRaster&) = delete;
+
+  //! With the charts labelled (`chart`: per triangle, its chart label, kNone for a triangle without UVs,
+  //! which is ignored; kept until finish()): sorts the first page's triangles into bands. Once.
+  void start(std::span<const std::uint32_t> chart);
+  //! The starting thread gave up (an error before start()): helpers waiting for it stop waiting.
+  void abandon();
+  //! Rasterizes bands of the first page until none is left; any number of threads at once. Before start()
+  //! it waits up to `patience` for it, then goes on without it (a wait, never a deadlock, whichever order
+  //! an executor runs its tasks in).
+  void help(const RunContext& run, std::chrono::milliseconds patience = std::chrono::milliseconds(0));
+  //! Once start() and every help() have returned: the remaining bands and pages (on the executor), and the
+  //! figures.
+  Result<RasterFigures> finish(const RunContext& run);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace unfold::metrics_detail

@@ -11,6 +11,7 @@
 #include "metrics/metrics_json.h"
 #include "metrics/overlap_search.h"
 #include "metrics/uv_triangle.h"
+#include "pool/thread_pool.h"
 #include "support/fixtures.h"
 
 namespace unfold {
@@ -200,6 +201,41 @@ TEST(MeasureAtlas, RejectsMalformedLayouts) {
   l = single_triangle({0, 0}, {1, 0}, {0, 1});
   l.triangles[0][2] = 7;
   EXPECT_EQ(measure_atlas(l, {}, run).error().code, Errc::invalid_argument);
+}
+
+// The page raster runs in bands of rows on whichever threads are free (metrics/page_raster.h): coverage and
+// gutter are those of one pass whatever the threads, on one page and on several.
+TEST(MeasureAtlas, RasterFiguresAreTheSameOnAnyNumberOfThreads) {
+  // 6 x 6 squares of 0.16 with gaps of 0.005 (5.12 texels at 1024), spanning every band of rows.
+  const auto cell = fixtures::grid_plane(3, 3);
+  UvLayout layout;
+  for (int i = 0; i < 36; ++i) {
+    const Eigen::Vector2d at(0.005 + (i % 6) * 0.165, 0.005 + (i / 6) * 0.165);
+    UvLayout square =
+        mapped(cell, [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(at + 0.16 * xy(p)); });
+    for (auto& p : square.positions) p.z() += i;  // apart in 3D: each its own chart
+    layout = concat(std::move(layout), square);
+  }
+  UvLayout paged = layout;  // the same squares on three pages
+  for (std::size_t t = 0; t < paged.triangles.size(); ++t)
+    paged.page.push_back(static_cast<std::uint32_t>(t % 3));
+  for (const UvLayout* l : {&layout, &paged}) {
+    const AtlasMetrics serial = measure(*l);
+    ASSERT_EQ(serial.charts, 36u);
+    EXPECT_GT(serial.gutter_texels, 4.0);
+    EXPECT_LT(serial.gutter_texels, 6.0);
+    if (l == &layout) EXPECT_NEAR(serial.coverage, 36 * 0.16 * 0.16, 0.01);
+    for (std::size_t threads : {2u, 3u}) {
+      ThreadPool pool(threads);
+      RunContext run;
+      run.set_executor(&pool);
+      auto threaded = measure_atlas(*l, {}, run);
+      ASSERT_TRUE(threaded) << threaded.error().message;
+      EXPECT_EQ(threaded->covered_texels, serial.covered_texels) << threads;
+      EXPECT_EQ(threaded->gutter_texels, serial.gutter_texels) << threads;
+      EXPECT_EQ(threaded->pages, serial.pages) << threads;
+    }
+  }
 }
 
 TEST(MeasureAtlas, CancelledRunStops) {
