@@ -26,20 +26,19 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 # SuiteSparse (CHOLMOD, UMFPACK) and draco link from the static archives their Debian -dev packages ship:
 # resolved at link time, they spare every process start the dynamic loader's symbol lookups (about 2 ms of
 # the 58 ms `unfold local` takes on a 5k-triangle mesh). An archive names none of its dependencies, so
-# unfold_suitesparse lists them, in link order: METIS, LAPACK and BLAS (OpenBLAS), OpenMP.
+# unfold_suitesparse lists them, in link order: METIS, then BLAS and LAPACK through unfold_lazy_blas
+# (core/param/lazy_blas.cpp: loaded on first use, so that no process start pays for OpenBLAS), OpenMP.
 foreach(lib umfpack cholmod amd camd colamd ccolamd suitesparseconfig)
   string(TOUPPER ${lib} name)
   find_library(${name}_ARCHIVE NAMES lib${lib}.a REQUIRED)
   list(APPEND SUITESPARSE_ARCHIVES ${${name}_ARCHIVE})
 endforeach()
 find_library(METIS_LIBRARY NAMES metis libmetis.so.5 REQUIRED)  # libmetis5 ships no libmetis.so link
-find_library(LAPACK_LIBRARY NAMES lapack REQUIRED)
-find_library(BLAS_LIBRARY NAMES blas REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_library(unfold_suitesparse INTERFACE)
 target_include_directories(unfold_suitesparse SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(unfold_suitesparse INTERFACE ${SUITESPARSE_ARCHIVES} ${METIS_LIBRARY} ${LAPACK_LIBRARY}
-  ${BLAS_LIBRARY} OpenMP::OpenMP_CXX m)
+target_link_libraries(unfold_suitesparse INTERFACE ${SUITESPARSE_ARCHIVES} ${METIS_LIBRARY} unfold_lazy_blas
+  OpenMP::OpenMP_CXX m)
 find_library(DRACO_ARCHIVE NAMES libdraco.a REQUIRED)
 add_library(unfold_draco INTERFACE)
 target_include_directories(unfold_draco SYSTEM INTERFACE $<TARGET_PROPERTY:draco::draco,INTERFACE_INCLUDE_DIRECTORIES>)

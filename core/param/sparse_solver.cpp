@@ -1,56 +1,27 @@
 #include "param/sparse_solver.h"
 
-#include <dlfcn.h>
+#include <omp.h>
 
+#include <Eigen/CholmodSupport>
 #include <mutex>
 #include <string>
 
-#include <Eigen/CholmodSupport>
-#include <omp.h>
+#include "param/lazy_blas.h"
 
 namespace unfold {
 namespace {
 
-// CHOLMOD's supernodal factorization and solve call BLAS. OpenBLAS's serial build (openblas-serial 0.3.21,
-// built without USE_LOCKING) shares its work buffers between threads: two solves at once (two server jobs, or
-// two charts of one job) corrupt each other's factors and report them "not positive definite". Its threaded
-// builds (openblas-pthread, which scripts/install-deps.sh installs, and openmp) lock their buffers, so with
-// them solves run concurrently. With any other BLAS, or the serial build, supernodal factorizations and
-// solves are serialized process-wide (on a 1.4M-triangle scan that cost 0.6 s of 9.4; on a 1.4M-triangle
-// torus, whose 24 charts are big, 3.8 s of 11.7). Simplicial factors (no BLAS), ordering and analysis always
-// run concurrently.
-// A threaded OpenBLAS is held to one thread: the charts and the server's jobs are the parallelism, and a
-// BLAS that splits its sums between threads would change the result's bits with the number of cores.
-// The mutex and the one-time setting are synchronization and configuration of a third-party library, not
-// state: no result depends on them.
+// CHOLMOD's supernodal factorization and solve call BLAS. Unless the BLAS may be called from several threads
+// at once (param/lazy_blas.h: a threaded OpenBLAS), supernodal factorizations and solves are serialized
+// process-wide: OpenBLAS's serial build shares its work buffers between threads, and two solves at once (two
+// server jobs, or two charts of one job) corrupt each other's factors and report them "not positive
+// definite" (serialized, a 1.4M-triangle scan lost 0.6 s of 9.4; a 1.4M-triangle torus, whose 24 charts
+// are big, 3.8 s of 11.7). Simplicial factors (no BLAS), ordering and analysis always run concurrently. The
+// mutex is synchronization of a third-party library, not state: no result depends on it.
 std::mutex& blas_mutex() {
   static std::mutex mutex;
   return mutex;
 }
-
-//! Whether the loaded BLAS may be called from several threads at once (a threaded OpenBLAS, then told to use
-//! one thread of its own, and its idle worker threads stopped). Decided once per process from the BLAS's own
-//! report.
-bool blas_is_thread_safe() {
-  static const bool safe = [] {
-    using GetParallel = int (*)();
-    using SetThreads = void (*)(int);
-    using Shutdown = int (*)();
-    const auto get_parallel = reinterpret_cast<GetParallel>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
-    const auto set_threads = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-    const auto shutdown = reinterpret_cast<Shutdown>(dlsym(RTLD_DEFAULT, "blas_thread_shutdown_"));
-    if (!get_parallel || !set_threads || get_parallel() == 0) return false;
-    set_threads(1);
-    // OpenBLAS starts its workers when it is loaded, with every signal open: a SIGTERM the server's threads
-    // all block would go to one of them and kill the process. With one thread it never starts them again.
-    if (shutdown) shutdown();
-    return true;
-  }();
-  return safe;
-}
-
-// At load, before main: no thread of ours exists yet, and none may meet OpenBLAS's workers (see above).
-[[maybe_unused]] const bool blas_configured_at_load = blas_is_thread_safe();
 
 //! Eigen's CHOLMOD wrapper, told whether the analysis chose a supernodal factor (the one that calls BLAS).
 class Cholmod : public Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> {
@@ -60,7 +31,7 @@ class Cholmod : public Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, 
 
 //! The BLAS lock for a supernodal factor when the BLAS needs one, nothing otherwise.
 std::unique_lock<std::mutex> blas_lock(const Cholmod& llt) {
-  if (!llt.supernodal() || blas_is_thread_safe()) return {};
+  if (!llt.supernodal() || blas_allows_concurrent_calls()) return {};
   return std::unique_lock(blas_mutex());
 }
 

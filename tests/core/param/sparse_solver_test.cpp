@@ -6,8 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCore>
+#include <fstream>
+#include <string>
 #include <thread>
 #include <vector>
+
+#include "param/lazy_blas.h"
 
 namespace unfold {
 namespace {
@@ -75,6 +79,31 @@ TEST(SparseSolver, ConcurrentSolvesMatchSerialOnes) {
       EXPECT_TRUE(parallel[s] == serial[s]) << "system " << s << " round " << round;
     }
   }
+}
+
+//! Whether a shared library whose file name contains `name` is mapped into this process.
+bool mapped(const std::string& name) {
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);)
+    if (line.find(name) != std::string::npos) return true;
+  return false;
+}
+
+// The BLAS is opened on the first supernodal factorization (param/lazy_blas.h), not at process start: a
+// small system is factored without it. ctest runs each test in its own process (gtest_discover_tests),
+// which starts without it: the executable does not link it.
+TEST(SparseSolver, TheBlasIsLoadedOnlyByAFactorizationThatNeedsIt) {
+  if (!std::ifstream("/proc/self/maps")) GTEST_SKIP() << "no /proc/self/maps";
+  if (mapped("libblas")) GTEST_SKIP() << "an earlier test of this process factored a big system";
+  EXPECT_GT(solve(8, 0.1).size(), 0);
+  EXPECT_FALSE(mapped("libblas")) << "a small (simplicial) factorization loaded the BLAS";
+  const Eigen::VectorXd x = solve(160, 0.01);
+  const Eigen::SparseMatrix<double> full = grid_laplacian(160, 0.01).selfadjointView<Eigen::Lower>();
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(160 * 160, 1.0, 160.0 * 160.0);
+  EXPECT_LT((full * x - b).norm(), 1e-10 * b.norm());
+  EXPECT_TRUE(mapped("libblas"));
+  // scripts/install-deps.sh installs the threaded OpenBLAS, which takes concurrent calls.
+  EXPECT_TRUE(blas_allows_concurrent_calls());
 }
 
 }  // namespace
