@@ -2,7 +2,8 @@
 //! Sorting big record arrays (one record per corner, edge or mask row, millions on large meshes) in linear
 //! time: a counting pass on a small leading key, then each bucket alone. bucket_sort's result is exactly
 //! std::sort's whenever `less` orders by that key first and is a strict total order, so every figure stays
-//! bit-identical. group_indices is the counting pass alone, for indices that only need grouping.
+//! bit-identical. counting_sort is the counting pass alone, for records already in order within a key, and
+//! group_indices the same for indices.
 
 #include <algorithm>
 #include <cstddef>
@@ -22,6 +23,18 @@ void bucket_sort(std::vector<T>& records, std::size_t buckets, Key key, Less les
   for (const T& r : records) sorted[fill[key(r)]++] = r;
   for (std::size_t b = 0; b < buckets; ++b)
     if (start[b + 1] - start[b] > 1) std::sort(sorted.begin() + start[b], sorted.begin() + start[b + 1], less);
+  records = std::move(sorted);
+}
+
+//! Sorts `records` by key(r) < buckets alone, keeping the order of records with equal keys (a stable counting
+//! sort): bucket_sort's result when the records already come in `less` order within each key.
+template <class T, class Key>
+void counting_sort(std::vector<T>& records, std::size_t buckets, Key key) {
+  std::vector<std::uint32_t> fill(buckets + 1, 0);
+  for (const T& r : records) ++fill[key(r) + 1];
+  for (std::size_t b = 0; b < buckets; ++b) fill[b + 1] += fill[b];
+  std::vector<T> sorted(records.size());
+  for (const T& r : records) sorted[fill[key(r)]++] = r;
   records = std::move(sorted);
 }
 

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <bit>
-#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "common/bucket_sort.h"
 
@@ -12,6 +13,23 @@ namespace {
 constexpr std::size_t kWidestRows = 32;  //!< rows_can_hold tests this many rows: a filter, not the test
 
 int align_up(int v, int step) { return (v + step - 1) & ~(step - 1); }  // step: a power of two
+
+//! The kWidestRows rows with the longest runs (`longest`, per row, at most `width`), longest first, ties by
+//! row. A histogram of the lengths gives the shortest length that makes the cut, so that only the rows at or
+//! above it are sorted (a mask has hundreds of rows; this was a tenth of the packer's time on small meshes).
+std::vector<std::pair<int, int>> widest_rows(const std::vector<int>& longest, int width) {
+  std::vector<std::size_t> rows_of_length(static_cast<std::size_t>(width) + 1, 0);
+  for (int length : longest) ++rows_of_length[length];
+  int cut = width;  // lower it while the rows longer than it leave room
+  for (std::size_t longer = 0; cut > 1 && longer + rows_of_length[cut] < kWidestRows;)
+    longer += rows_of_length[cut--];
+  std::vector<std::pair<int, int>> out;
+  for (int y = 0; y < static_cast<int>(longest.size()); ++y)
+    if (longest[y] >= std::max(cut, 1)) out.emplace_back(y, longest[y]);
+  std::stable_sort(out.begin(), out.end(), [](const auto& p, const auto& q) { return p.second > q.second; });
+  out.resize(std::min(out.size(), kWidestRows));
+  return out;
+}
 
 }  // namespace
 
@@ -47,17 +65,11 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
       x = e;
     }
   }
-  // Longest first, then by row and column (the order they were found in), bucketed on the length.
+  // Longest first, then by row and column: the order they were found in, kept by a stable counting sort.
   const int width = bits.width();
-  bucket_sort(m.runs, static_cast<std::size_t>(width), [width](const MaskRun& r) { return width - r.length(); },
-              [](const MaskRun& p, const MaskRun& q) {
-                return std::tuple(-p.length(), p.row, p.a) < std::tuple(-q.length(), q.row, q.a);
-              });
-  for (int y = 0; y < bits.height(); ++y)
-    if (longest[y] > 0) m.widest_rows.emplace_back(y, longest[y]);
-  std::stable_sort(m.widest_rows.begin(), m.widest_rows.end(),
-                   [](const auto& p, const auto& q) { return p.second > q.second; });
-  m.widest_rows.resize(std::min(m.widest_rows.size(), kWidestRows));
+  counting_sort(m.runs, static_cast<std::size_t>(width),
+                [width](const MaskRun& r) { return width - r.length(); });
+  m.widest_rows = widest_rows(longest, width);
   return m;
 }
 

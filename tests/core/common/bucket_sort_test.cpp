@@ -1,4 +1,5 @@
-// bucket_sort orders as std::sort does; group_indices groups indices by key, in index order, skipping some.
+// bucket_sort orders as std::sort does; counting_sort as std::stable_sort on the key; group_indices groups
+// indices by key, in index order, skipping some.
 #include "common/bucket_sort.h"
 
 #include <gtest/gtest.h>
@@ -23,6 +24,19 @@ TEST(BucketSort, OrdersAsStdSortDoes) {
   std::sort(expected.begin(), expected.end());
   bucket_sort(
       records, 17, [](const auto& r) { return std::size_t{r.first}; }, std::less<>());
+  EXPECT_EQ(records, expected);
+}
+
+TEST(CountingSort, OrdersByKeyKeepingTheOrderWithinAKey) {
+  std::vector<std::pair<std::uint32_t, int>> records;
+  std::uint64_t state = 5;
+  for (int i = 0; i < 500; ++i) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    records.emplace_back(static_cast<std::uint32_t>((state >> 33) % 17), i);
+  }
+  auto expected = records;
+  std::stable_sort(expected.begin(), expected.end(), [](auto a, auto b) { return a.first < b.first; });
+  counting_sort(records, 17, [](const auto& r) { return std::size_t{r.first}; });
   EXPECT_EQ(records, expected);
 }
 

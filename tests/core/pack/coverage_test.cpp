@@ -2,11 +2,13 @@
 // and the Bitmap row queries it rests on against bit-by-bit answers.
 #include "pack/coverage.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <optional>
-
-#include <gtest/gtest.h>
+#include <utility>
+#include <vector>
 
 namespace unfold {
 namespace {
@@ -81,6 +83,40 @@ TEST(Coverage, RunsAreEveryRunOfEveryRowLongestFirst) {
   ASSERT_EQ(m.widest_rows.size(), 2u);  // (row, its longest run), longest first
   EXPECT_EQ(m.widest_rows[0], std::pair(0, 5));
   EXPECT_EQ(m.widest_rows[1], std::pair(1, 1));
+}
+
+// widest_rows keeps 32 rows: on masks with hundreds of rows and many ties it must be the first 32 of all
+// rows with a run, sorted longest first and by row among equals.
+TEST(Coverage, WidestRowsAreTheLongestRowsFirstTiesByRow) {
+  std::uint64_t state = 17;
+  for (int k = 0; k < 40; ++k) {
+    ChartMask mask;
+    const int w = 1 + k * 7, h = 1 + k * 11;
+    mask.bits = Bitmap(w, h);
+    for (int y = 0; y < h; ++y) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      if ((state >> 60) == 0) continue;  // some rows empty
+      const int a = static_cast<int>((state >> 33) % w),
+                length = 1 + static_cast<int>((state >> 45) % (k % 3 == 0 ? 3 : w));
+      mask.bits.set_run(y, a, a + length - 1);
+    }
+    const RotatedMask m = describe_mask(0.0, mask);
+    std::vector<std::pair<int, int>> expected;
+    for (int y = 0; y < h; ++y) {
+      int longest = 0;
+      for (const MaskRun& r : m.runs)
+        if (r.row == y) longest = std::max(longest, r.length());
+      if (longest > 0) expected.emplace_back(y, longest);
+    }
+    std::stable_sort(expected.begin(), expected.end(), [](auto p, auto q) { return p.second > q.second; });
+    expected.resize(std::min<std::size_t>(expected.size(), 32));
+    EXPECT_EQ(m.widest_rows, expected) << "mask " << w << " x " << h;
+    for (std::size_t i = 1; i < m.runs.size(); ++i) {  // runs: longest first, then by row and column
+      const MaskRun &p = m.runs[i - 1], &q = m.runs[i];
+      EXPECT_TRUE(p.length() > q.length() ||
+                  (p.length() == q.length() && std::pair(p.row, p.a) < std::pair(q.row, q.a)));
+    }
+  }
 }
 
 TEST(Bitmap, SetRunSetsExactlyTheRangeAcrossWords) {
