@@ -32,22 +32,6 @@ Bitmap::Bitmap(int width, int height)
     : width_(width), height_(height), words_((width + 63) / 64),
       bits_(static_cast<std::size_t>(words_) * std::max(height, 0), 0) {}
 
-void Bitmap::set_run(int y, int x0, int x1) {
-  x0 = std::max(x0, 0), x1 = std::min(x1, width_ - 1);
-  if (x0 > x1) return;
-  std::uint64_t* r = row(y);
-  const int w0 = x0 >> 6, w1 = x1 >> 6;
-  const std::uint64_t first = ~std::uint64_t{0} << (x0 & 63);
-  const std::uint64_t last = ~std::uint64_t{0} >> (63 - (x1 & 63));
-  if (w0 == w1) {
-    r[w0] |= first & last;
-    return;
-  }
-  r[w0] |= first;
-  for (int i = w0 + 1; i < w1; ++i) r[i] = ~std::uint64_t{0};
-  r[w1] |= last;
-}
-
 int Bitmap::count_row(int y) const {
   int n = 0;
   for (int i = 0; i < words_; ++i) n += std::popcount(row(y)[i]);

@@ -18,7 +18,22 @@ class Bitmap {
   int height() const { return height_; }
   bool get(int x, int y) const { return (row(y)[x >> 6] >> (x & 63)) & 1u; }
   void set(int x, int y) { row(y)[x >> 6] |= std::uint64_t{1} << (x & 63); }
-  void set_run(int y, int x0, int x1);  //!< sets [x0, x1] on row y (clipped)
+  //! Sets [x0, x1] on row y (clipped). Inline: a mask's rasterization calls it for every row of every edge.
+  void set_run(int y, int x0, int x1) {
+    x0 = std::max(x0, 0), x1 = std::min(x1, width_ - 1);
+    if (x0 > x1) return;
+    std::uint64_t* r = row(y);
+    const int w0 = x0 >> 6, w1 = x1 >> 6;
+    const std::uint64_t first = ~std::uint64_t{0} << (x0 & 63);
+    const std::uint64_t last = ~std::uint64_t{0} >> (63 - (x1 & 63));
+    if (w0 == w1) {
+      r[w0] |= first & last;
+      return;
+    }
+    r[w0] |= first;
+    for (int i = w0 + 1; i < w1; ++i) r[i] = ~std::uint64_t{0};
+    r[w1] |= last;
+  }
   int count_row(int y) const;           //!< set bits of row y
   int longest_clear_run(int y) const;   //!< the longest stretch of clear bits on row y
   //! True when [x, x + length) on row y holds no set bit (length >= 1, x + length <= width()).

@@ -52,6 +52,7 @@ void fill_wound(const std::vector<Eigen::Vector2d>& q, const std::vector<std::ar
     bool operator<(const Crossing& o) const { return row != o.row ? row < o.row : x < o.x; }
   };
   std::vector<Crossing> crossings;
+  crossings.reserve(2 * static_cast<std::size_t>(out.height()));  // a simple outline crosses each row twice
   for (const auto& e : edges) {
     const Eigen::Vector2d& a = q[e[0]];
     const Eigen::Vector2d& b = q[e[1]];
