@@ -13,8 +13,10 @@ bool EventStreamParser::feed(std::string_view bytes, const EventFn& on_event) {
     after_cr_ = c == '\r';
     if (c == '\r' || c == '\n') {
       if (!end_line(on_event)) return false;
-    } else {
+    } else if (line_.size() < kMaxLine) {
       line_.push_back(c);
+    } else {
+      return false;
     }
   }
   return true;

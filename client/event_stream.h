@@ -3,6 +3,7 @@
 //! format unfold-server's GET /v1/jobs/{id}/events uses (`event:` and `data:` fields, `:` comments, events
 //! ended by a blank line; lines end with LF, CRLF or CR). Other fields are ignored, as the format says.
 
+#include <cstddef>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -19,8 +20,11 @@ class EventStreamParser {
   //! Called once per complete event; returning false stops the stream.
   using EventFn = std::function<bool(const ServerEvent&)>;
 
+  //! A line longer than this ends the stream (no status is near it: a server gone wrong).
+  static constexpr std::size_t kMaxLine = 1 << 20;
+
   //! Reads `bytes`, calling `on_event` for each event they complete. False once `on_event` returned false
-  //! (the rest of `bytes` is left unread).
+  //! or a line passed kMaxLine (the rest of `bytes` is left unread).
   bool feed(std::string_view bytes, const EventFn& on_event);
 
  private:

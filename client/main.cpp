@@ -15,13 +15,15 @@
 
 namespace {
 
-//! Runs unfold-submit from this executable's folder with the same arguments; returns only when it cannot.
+//! Runs unfold-submit from this executable's folder with the same arguments (from PATH when the folder is
+//! unknown); returns only when it cannot.
 int hand_over_to_submit(char** argv) {
   std::error_code error;
   std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
   if (error) self = argv[0];
-  const std::string helper = (self.parent_path() / "unfold-submit").string();
-  ::execv(helper.c_str(), argv);
+  const std::string helper =
+      self.has_parent_path() ? (self.parent_path() / "unfold-submit").string() : std::string("unfold-submit");
+  ::execvp(helper.c_str(), argv);
   std::fprintf(stderr, "unfold: submit runs %s, which is missing or cannot run: %s\n", helper.c_str(),
                std::strerror(errno));
   return 2;

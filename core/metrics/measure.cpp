@@ -511,7 +511,7 @@ bool rasterized(const MetricsOptions& options) {
   return options.raster && options.resolution <= kMaxRasterResolution;
 }
 
-//! `raster`: started, when rasterized(options).
+//! `raster_steps`: the started raster, when rasterized(options); null otherwise.
 Status packing_figures(const UvLayout& layout, const Analysis& an, const MetricsOptions& options,
                        metrics_detail::PageRaster* raster_steps, AtlasMetrics& m, const RunContext& run) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -632,7 +632,10 @@ Result<AtlasMetrics> measure_atlas(const UvLayout& layout, const MetricsOptions&
     status[task] = guarded([&] { return figures_task(task, layout, an, options, m, overlaps, quiet); });
     if (!raster) return;
     if (task == 0 && status[0])
-      status[0] = guarded([&]() -> Status { return raster->start(an.chart), Status{}; });
+      status[0] = guarded([&]() -> Status {
+        raster->start(an.chart);
+        return {};
+      });
     if (task == 0 && !status[0]) raster->abandon();
     if (status[task]) raster->help(quiet, kRasterPatience);
   });

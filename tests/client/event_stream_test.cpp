@@ -40,6 +40,15 @@ TEST(EventStream, AnEventWithoutDataOrAnEndIsNotDispatched) {
   EXPECT_TRUE(events_of({"event: status\ndata: half"}).empty());  // the stream ended mid-event
 }
 
+TEST(EventStream, AnEndlessLineStopsTheStream) {
+  EventStreamParser parser;
+  const std::string piece(64 * 1024, 'x');
+  bool going = true;
+  for (std::size_t fed = 0; going && fed <= 2 * EventStreamParser::kMaxLine; fed += piece.size())
+    going = parser.feed(piece, [](const ServerEvent&) { return true; });
+  EXPECT_FALSE(going);
+}
+
 TEST(EventStream, ACallbackReturningFalseStopsTheStream) {
   EventStreamParser parser;
   int seen = 0;
