@@ -45,8 +45,11 @@ class ThreadPool final : public Executor {
   std::condition_variable wake_;      //!< a batch was published, or the pool stops
   std::condition_variable finished_;  //!< a helper left the batch
   Batch* batch_ = nullptr;            //!< the batch helpers may join; null once its caller is done with it
-  std::uint64_t generation_ = 0;      //!< counts batches, so that a helper joins each one at most once
-  std::size_t users_ = 0;             //!< helpers working on batch_
+  //! Counts batches, so that a helper joins each one at most once. Written under mutex_; read without it
+  //! too by a helper spinning for the next batch.
+  std::atomic<std::uint64_t> generation_{0};
+  std::atomic<std::size_t> users_{
+      0};  //!< helpers working on batch_ (written under mutex_, read by the caller)
   bool stopping_ = false;
   std::vector<std::thread> helpers_;
 };

@@ -224,7 +224,9 @@ TEST(MeasureAtlas, RasterFiguresAreTheSameOnAnyNumberOfThreads) {
     ASSERT_EQ(serial.charts, 36u);
     EXPECT_GT(serial.gutter_texels, 4.0);
     EXPECT_LT(serial.gutter_texels, 6.0);
-    if (l == &layout) EXPECT_NEAR(serial.coverage, 36 * 0.16 * 0.16, 0.01);
+    if (l == &layout) {
+      EXPECT_NEAR(serial.coverage, 36 * 0.16 * 0.16, 0.01);
+    }
     for (std::size_t threads : {2u, 3u}) {
       ThreadPool pool(threads);
       RunContext run;
