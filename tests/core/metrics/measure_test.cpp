@@ -216,7 +216,8 @@ TEST(MeasureAtlas, RasterFiguresAreTheSameOnAnyNumberOfThreads) {
     for (auto& p : square.positions) p.z() += i;  // apart in 3D: each its own chart
     layout = concat(std::move(layout), square);
   }
-  UvLayout paged = layout;  // the same squares on three pages
+  UvLayout paged = layout;  // the same squares, their triangles dealt to three pages, each page in [0, 1]^2
+  paged.udim = false;
   for (std::size_t t = 0; t < paged.triangles.size(); ++t)
     paged.page.push_back(static_cast<std::uint32_t>(t % 3));
   for (const UvLayout* l : {&layout, &paged}) {
@@ -224,9 +225,7 @@ TEST(MeasureAtlas, RasterFiguresAreTheSameOnAnyNumberOfThreads) {
     ASSERT_EQ(serial.charts, 36u);
     EXPECT_GT(serial.gutter_texels, 4.0);
     EXPECT_LT(serial.gutter_texels, 6.0);
-    if (l == &layout) {
-      EXPECT_NEAR(serial.coverage, 36 * 0.16 * 0.16, 0.01);
-    }
+    EXPECT_NEAR(serial.coverage * serial.pages, 36 * 0.16 * 0.16, 0.01);  // every center on one page
     for (std::size_t threads : {2u, 3u}) {
       ThreadPool pool(threads);
       RunContext run;
