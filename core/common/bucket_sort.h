@@ -12,30 +12,28 @@
 
 namespace unfold {
 
-//! Sorts `records` by `less`, where key(r) < buckets and key(a) < key(b) implies less(a, b).
-template <class T, class Key, class Less>
-void bucket_sort(std::vector<T>& records, std::size_t buckets, Key key, Less less) {
+//! Sorts `records` by key(r) < buckets alone, keeping the order of records with equal keys (a stable counting
+//! sort): bucket_sort's result when the records already come in `less` order within each key. Returns where
+//! each key's records start, and the end (buckets + 1 offsets).
+template <class T, class Key>
+std::vector<std::uint32_t> counting_sort(std::vector<T>& records, std::size_t buckets, Key key) {
   std::vector<std::uint32_t> start(buckets + 1, 0);
   for (const T& r : records) ++start[key(r) + 1];
   for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
   std::vector<T> sorted(records.size());
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
   for (const T& r : records) sorted[fill[key(r)]++] = r;
-  for (std::size_t b = 0; b < buckets; ++b)
-    if (start[b + 1] - start[b] > 1) std::sort(sorted.begin() + start[b], sorted.begin() + start[b + 1], less);
   records = std::move(sorted);
+  return start;
 }
 
-//! Sorts `records` by key(r) < buckets alone, keeping the order of records with equal keys (a stable counting
-//! sort): bucket_sort's result when the records already come in `less` order within each key.
-template <class T, class Key>
-void counting_sort(std::vector<T>& records, std::size_t buckets, Key key) {
-  std::vector<std::uint32_t> fill(buckets + 1, 0);
-  for (const T& r : records) ++fill[key(r) + 1];
-  for (std::size_t b = 0; b < buckets; ++b) fill[b + 1] += fill[b];
-  std::vector<T> sorted(records.size());
-  for (const T& r : records) sorted[fill[key(r)]++] = r;
-  records = std::move(sorted);
+//! Sorts `records` by `less`, where key(r) < buckets and key(a) < key(b) implies less(a, b).
+template <class T, class Key, class Less>
+void bucket_sort(std::vector<T>& records, std::size_t buckets, Key key, Less less) {
+  const std::vector<std::uint32_t> start = counting_sort(records, buckets, key);
+  for (std::size_t b = 0; b < buckets; ++b)
+    if (start[b + 1] - start[b] > 1)
+      std::sort(records.begin() + start[b], records.begin() + start[b + 1], less);
 }
 
 //! Indices 0 .. n-1 grouped by a small key, in index order within a group (a counting pass): group k is
