@@ -20,12 +20,12 @@ int align_up(int v, int step) { return (v + step - 1) & ~(step - 1); }  // step:
 std::vector<std::pair<int, int>> widest_rows(const std::vector<int>& longest, int width) {
   std::vector<std::size_t> rows_of_length(static_cast<std::size_t>(width) + 1, 0);
   for (int length : longest) ++rows_of_length[length];
-  int cut = width;  // lower it while the rows longer than it leave room
+  int cut = width;  // lowered while the rows longer than it leave room, never below 1 (empty rows stay out)
   for (std::size_t longer = 0; cut > 1 && longer + rows_of_length[cut] < kWidestRows;)
     longer += rows_of_length[cut--];
   std::vector<std::pair<int, int>> out;
   for (int y = 0; y < static_cast<int>(longest.size()); ++y)
-    if (longest[y] >= std::max(cut, 1)) out.emplace_back(y, longest[y]);
+    if (longest[y] >= cut) out.emplace_back(y, longest[y]);
   std::stable_sort(out.begin(), out.end(), [](const auto& p, const auto& q) { return p.second > q.second; });
   out.resize(std::min(out.size(), kWidestRows));
   return out;
