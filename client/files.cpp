@@ -1,7 +1,6 @@
 #include "client/files.h"
 
 #include <fstream>
-#include <iterator>
 #include <string>
 
 namespace unfold::cli {
@@ -32,7 +31,17 @@ std::string percent_decode(std::string_view uri) {
 Result<std::vector<std::uint8_t>> read_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return fail(Errc::invalid_argument, "cannot read '" + path.string() + "'");
-  std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  // Blocks, not istreambuf_iterator's character at a time (1 ms on a 170 KiB model); a pipe has no size to
+  // ask for, so the buffer grows as it fills.
+  constexpr std::size_t kBlock = std::size_t{1} << 16;
+  std::vector<std::uint8_t> bytes;
+  for (;;) {
+    const std::size_t filled = bytes.size();
+    bytes.resize(filled + kBlock);
+    in.read(reinterpret_cast<char*>(bytes.data() + filled), static_cast<std::streamsize>(kBlock));
+    bytes.resize(filled + static_cast<std::size_t>(in.gcount()));
+    if (!in) break;
+  }
   if (in.bad()) return fail(Errc::invalid_argument, "error while reading '" + path.string() + "'");
   return bytes;
 }

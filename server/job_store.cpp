@@ -37,11 +37,17 @@ Status write_json(const fs::path& path, const nlohmann::json& value) {
   return write_file_atomically(path, std::span<const char>(text.data(), text.size()));
 }
 
+//! Reads the whole file in one call: a result of a few hundred KiB read a character at a time through
+//! istreambuf_iterator cost the synchronous route 2 ms.
 Result<std::string> read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return fail(Errc::internal, "cannot open " + path.filename().string());
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return fail(Errc::internal, "cannot read " + path.filename().string());
+  const std::streamoff size = in.tellg();
+  if (size < 0) return fail(Errc::internal, "cannot size " + path.filename().string());
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.seekg(0);
+  in.read(text.data(), size);
+  if (!in) return fail(Errc::internal, "cannot read " + path.filename().string());
   return text;
 }
 
