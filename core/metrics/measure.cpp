@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -626,18 +627,25 @@ Result<AtlasMetrics> measure_atlas(const UvLayout& layout, const MetricsOptions&
   // 9k-triangle torus), and it no longer waits for the other tasks nor they for it.
   std::optional<metrics_detail::PageRaster> raster;
   if (rasterized(options)) raster.emplace(layout, options.resolution);
-  Status status[3];
+  // A thread takes the figure tasks left before it helps: on two threads, a task left to whichever thread
+  // finishes first would otherwise wait for the whole raster, and the figures for it.
+  constexpr std::size_t kTasks = 3;
+  Status status[kTasks];
+  std::atomic<std::size_t> next_task{0};
   const RunContext quiet = run.without_progress();
-  run.executor().parallel_for(3, [&](std::size_t task) {
-    status[task] = guarded([&] { return figures_task(task, layout, an, options, m, overlaps, quiet); });
-    if (!raster) return;
-    if (task == 0 && status[0])
-      status[0] = guarded([&]() -> Status {
-        raster->start(an.chart);
-        return {};
-      });
-    if (task == 0 && !status[0]) raster->abandon();
-    if (status[task]) raster->help(quiet, kRasterPatience);
+  run.executor().parallel_for(kTasks, [&](std::size_t) {
+    bool ok = true;
+    for (std::size_t task; (task = next_task.fetch_add(1)) < kTasks;) {
+      status[task] = guarded([&] { return figures_task(task, layout, an, options, m, overlaps, quiet); });
+      if (raster && task == 0 && status[0])
+        status[0] = guarded([&]() -> Status {
+          raster->start(an.chart);
+          return {};
+        });
+      if (raster && task == 0 && !status[0]) raster->abandon();
+      ok = ok && status[task];
+    }
+    if (raster && ok) raster->help(quiet, kRasterPatience);
   });
   for (const Status& s : status) UNFOLD_RETURN_IF_ERROR(s);
   UNFOLD_RETURN_IF_ERROR(packing_figures(layout, an, options, raster ? &*raster : nullptr, m, quiet));
