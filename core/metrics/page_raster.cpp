@@ -10,6 +10,7 @@
 #include <numeric>
 #include <optional>
 #include <span>
+#include <thread>
 #include <vector>
 
 namespace unfold::metrics_detail {
@@ -120,23 +121,23 @@ struct BandTally {
   }
 };
 
-//! One page's grids: the centers covered, and the chart that touches each texel.
+//! One page's grids: the centers covered, and the chart that touches each texel. They are allocated, not
+//! filled: each band clears its own rows before its raster, on the raster's threads (the fill of 5 MiB cost
+//! as much as a small page's raster), and a later page reuses them the same way.
 class PageGrid {
  public:
   explicit PageGrid(int resolution)
-      : r_(resolution), covered_(static_cast<std::size_t>(resolution) * resolution, 0),
-        owner_(covered_.size(), kNone) {}
+      : r_(resolution),
+        covered_(new std::uint8_t[static_cast<std::size_t>(resolution) * resolution]),
+        owner_(new std::uint32_t[static_cast<std::size_t>(resolution) * resolution]) {}
 
   int resolution() const { return r_; }
 
-  //! Clears the grids for the next page (they start clear: a page's fill costs as much as its raster).
-  void reset() {
-    if (!dirty_) return;
-    std::fill(covered_.begin(), covered_.end(), 0);
-    std::fill(owner_.begin(), owner_.end(), kNone);
-    dirty_ = false;
+  void clear(Rows rows) {
+    const std::size_t from = index(0, rows.lo), to = index(0, rows.hi + 1);
+    std::fill(covered_.get() + from, covered_.get() + to, std::uint8_t{0});
+    std::fill(owner_.get() + from, owner_.get() + to, kNone);
   }
-  void mark_dirty() { dirty_ = true; }
 
   //! Centers inside the closed triangle on `rows` (uvjudge uses a top-left rule; a grid counts a shared
   //! center once).
@@ -152,7 +153,7 @@ class PageGrid {
         const double qx = x + 0.5;
         return e[0].at(qx, qy) >= 0 && e[1].at(qx, qy) >= 0 && e[2].at(qx, qy) >= 0;
       });
-      std::uint8_t* row = covered_.data() + index(0, y);
+      std::uint8_t* row = covered_.get() + index(0, y);
       int fresh = 0;
       for (int x = x0; x <= x1; ++x) fresh += row[x] == 0;
       tally.covered += fresh;
@@ -180,24 +181,28 @@ class PageGrid {
     }
   }
 
-  //! Squared distance of the closest texel centers of two charts with the lower one on `rows`, or `cap2`
-  //! when none is closer than that. Reads the rows above too: the whole page must be rasterized.
-  int closest_pair(int cap2, Rows rows) const {
-    int best = cap2;
-    for (int y = rows.lo; y <= rows.hi; ++y)
+  //! Lowers `best` (squared texels) to the squared distance of the closest texel centers of two charts with
+  //! the lower one on `rows`, when they are closer. Reads the row below `rows` and sqrt(best) rows above.
+  //! Threads searching other rows share `best`, so that a close pair one of them finds narrows every search;
+  //! the result is the same: the closest pair is found from its row with any `best` above its distance.
+  void closest_pair(std::atomic<int>& best, Rows rows) const {
+    for (int y = rows.lo; y <= rows.hi; ++y) {
+      const int known = best.load(std::memory_order_relaxed);
+      int found = known;
       for (int x = 0; x < r_; ++x) {
         const std::uint32_t c = owner_[index(x, y)];
         if (c == kNone || !on_boundary(x, y, c)) continue;
-        best = std::min(best, search_from(x, y, c, best));
+        found = std::min(found, search_from(x, y, c, found));
       }
-    return best;
+      for (int seen = known; found < seen && !best.compare_exchange_weak(seen, found);) {
+      }
+    }
   }
 
  private:
   int r_;
-  std::vector<std::uint8_t> covered_;
-  std::vector<std::uint32_t> owner_;
-  bool dirty_ = false;
+  std::unique_ptr<std::uint8_t[]> covered_;
+  std::unique_ptr<std::uint32_t[]> owner_;
 
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * r_ + x; }
 
@@ -208,7 +213,7 @@ class PageGrid {
   //! Texels [x0, x1] of row y touched by `chart`. A texel another chart touched is a conflict, after which
   //! closest_pair reads no owner, so the last claim may overwrite it.
   void claim_run(int y, int x0, int x1, std::uint32_t chart, BandTally& tally) {
-    std::uint32_t* row = owner_.data() + index(0, y);
+    std::uint32_t* row = owner_.get() + index(0, y);
     int foreign = 0;  // branch-free, so that the loop vectorizes
     for (int x = x0; x <= x1; ++x) {
       foreign |= (row[x] != kNone) & (row[x] != chart);
@@ -249,7 +254,8 @@ class PageGrid {
 //! One page's triangles sorted into bands of kBandRows rows, each band rasterized by one task at a time, in
 //! any order and on any thread: a texel's owner is the last chart to claim it in input order (each band
 //! keeps that order), and every figure is a sum, an OR or a minimum, so the grids and the merged tally are
-//! those of one pass over the triangles.
+//! those of one pass over the triangles. A band's closest pair is searched once it and its neighbours are
+//! rasterized, by the same threads: the search reads a row below and kGutterCap rows above.
 class PageBands {
  public:
   PageBands(const UvLayout& layout, std::span<const std::uint32_t> chart,
@@ -270,14 +276,61 @@ class PageBands {
     }
     tallies_.resize(rows_.size());
     status_.resize(rows_.size());
-    grid.mark_dirty();
+    rastered_ = std::vector<std::atomic<bool>>(rows_.size());
   }
 
   std::size_t size() const { return rows_.size(); }
 
+  //! Claims bands not yet taken and rasterizes them, then claims their closest-pair searches, until none is
+  //! left. A search waits for its neighbours' rasters, which other threads have claimed and are running.
+  void help(const RunContext& run) {
+    for (std::size_t b; (b = next_raster_.fetch_add(1)) < rows_.size();) {
+      raster(b, run);
+      rastered_[b].store(true, std::memory_order_release);
+    }
+    for (std::size_t b; (b = next_pair_.fetch_add(1)) < rows_.size();) {
+      const std::size_t last = std::min(b + 1, rows_.size() - 1);
+      for (std::size_t n = b == 0 ? 0 : b - 1; n <= last; ++n)
+        while (!rastered_[n].load(std::memory_order_acquire)) std::this_thread::yield();
+      search_band(b);
+    }
+  }
+
+  //! Once every help() has returned: the page's tally, and its closest pair of charts (squared texels, below
+  //! `best`).
+  Result<std::pair<BandTally, int>> finish(int best, const RunContext& run) const {
+    BandTally out;
+    for (std::size_t b = 0; b < rows_.size(); ++b) {
+      UNFOLD_RETURN_IF_ERROR(status_[b]);
+      out.merge(tallies_[b]);
+    }
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    if (out.labels < 2) return std::pair{out, best};
+    if (out.conflict) return std::pair{out, 0};
+    return std::pair{out, std::min(best, closest_.load())};
+  }
+
+ private:
+  //! Squared distances are searched below this: the page's search from kCap2 and the minimum with an earlier
+  //! page's `best` (never above kCap2) give what a search from `best` gives.
+  static constexpr int kCap2 = static_cast<int>(kGutterCap * kGutterCap) + 1;
+  static_assert(kGutterCap + 1 < kBandRows, "a band's search must reach no further than the next band");
+
+  const UvLayout& layout_;
+  std::span<const std::uint32_t> chart_;
+  PageGrid& grid_;
+  std::vector<Rows> rows_;
+  std::vector<std::vector<std::uint32_t>> triangles_;  //!< per band, in input order
+  std::vector<BandTally> tallies_;
+  std::vector<Status> status_;
+  std::vector<std::atomic<bool>> rastered_;
+  std::atomic<int> closest_{kCap2};  //!< the closest pair of the bands searched so far (squared texels)
+  std::atomic<std::size_t> next_raster_{0}, next_pair_{0};
+
   //! Rasterizes band b (once; b < size()).
   void raster(std::size_t b, const RunContext& run) {
     BandTally tally;  // local: the tallies of neighbouring bands share a cache line
+    grid_.clear(rows_[b]);
     const std::vector<std::uint32_t>& triangles = triangles_[b];
     for (std::size_t i = 0; i < triangles.size(); ++i) {
       if (i % 4096 == 0 && !(status_[b] = run.check())) return;
@@ -289,49 +342,26 @@ class PageBands {
     tallies_[b] = tally;
   }
 
-  //! Claims bands not yet taken and rasterizes them, until none is left.
-  void help(const RunContext& run) {
-    for (std::size_t b; (b = next_.fetch_add(1)) < rows_.size();) raster(b, run);
+  //! Band b's closest pairs, once it and its neighbours are rasterized. A pair has both texels in b and the
+  //! band above: with one chart between them, there is none to search for.
+  void search_band(std::size_t b) {
+    BandTally reach = tallies_[b];
+    if (b + 1 < rows_.size()) reach.merge(tallies_[b + 1]);
+    if (reach.labels < 2 || reach.conflict) return;
+    grid_.closest_pair(closest_, rows_[b]);
   }
-
-  //! Once every band is rasterized: the page's tally, and its closest pair of charts (squared texels, below
-  //! `best`) with the bands on the executor.
-  Result<std::pair<BandTally, int>> finish(int best, const RunContext& run) const {
-    BandTally out;
-    for (std::size_t b = 0; b < rows_.size(); ++b) {
-      UNFOLD_RETURN_IF_ERROR(status_[b]);
-      out.merge(tallies_[b]);
-    }
-    UNFOLD_RETURN_IF_ERROR(run.check());
-    if (out.labels < 2) return std::pair{out, best};
-    if (out.conflict) return std::pair{out, 0};
-    std::vector<int> closest(rows_.size(), best);
-    run.executor().parallel_for(rows_.size(),
-                                [&](std::size_t b) { closest[b] = grid_.closest_pair(best, rows_[b]); });
-    return std::pair{out, *std::min_element(closest.begin(), closest.end())};
-  }
-
- private:
-  const UvLayout& layout_;
-  std::span<const std::uint32_t> chart_;
-  PageGrid& grid_;
-  std::vector<Rows> rows_;
-  std::vector<std::vector<std::uint32_t>> triangles_;  //!< per band, in input order
-  std::vector<BandTally> tallies_;
-  std::vector<Status> status_;
-  std::atomic<std::size_t> next_{0};
 };
 
 }  // namespace
 
 struct PageRaster::State {
-  State(const UvLayout& l, int r) : layout(l), resolution(r) {}
+  State(const UvLayout& l, int r) : layout(l), resolution(r), grid(r) {}
   const UvLayout& layout;
   int resolution;
   std::span<const std::uint32_t> chart;
   std::vector<std::uint32_t> order;     //!< triangles by page, in input order within a page
   std::vector<std::size_t> page_start;  //!< where each page's triangles start in `order`, and the end
-  std::optional<PageGrid> grid;
+  PageGrid grid;  //!< allocated by the caller's thread, whose heap is warm (a helper's arena may be fresh)
   std::unique_ptr<PageBands> first;  //!< the first page's bands, once start() made them
   std::atomic<bool> started{false};
   std::mutex mutex;
@@ -358,10 +388,9 @@ void PageRaster::start(std::span<const std::uint32_t> chart) {
     if (k == 0 || (!layout.page.empty() && layout.page[s.order[k]] != layout.page[s.order[k - 1]]))
       s.page_start.push_back(k);
   s.page_start.push_back(n);
-  s.grid.emplace(s.resolution);
   if (s.page_start.size() > 1) {
     const std::span<const std::uint32_t> page(s.order.data(), s.page_start[1]);
-    s.first = std::make_unique<PageBands>(layout, chart, page, *s.grid);
+    s.first = std::make_unique<PageBands>(layout, chart, page, s.grid);
   }
   {
     std::lock_guard lock(s.mutex);
@@ -403,10 +432,9 @@ Result<RasterFigures> PageRaster::finish(const RunContext& run) {
   for (std::size_t p = 0; p + 1 < s.page_start.size(); ++p) {
     std::unique_ptr<PageBands> bands = std::move(s.first);
     if (p > 0) {  // later pages reuse the grid, one after the other
-      s.grid->reset();
       const std::span<const std::uint32_t> page(s.order.data() + s.page_start[p],
                                                 s.page_start[p + 1] - s.page_start[p]);
-      bands = std::make_unique<PageBands>(s.layout, s.chart, page, *s.grid);
+      bands = std::make_unique<PageBands>(s.layout, s.chart, page, s.grid);
     }
     run.executor().parallel_for(bands->size(), [&](std::size_t) { bands->help(run); });  // whatever is left
     auto page = bands->finish(best, run);
