@@ -1,11 +1,11 @@
 // make_chart and is_disc: a chart as plain data, and the independent check that it is a disc.
 #include <algorithm>
 #include <tuple>
-#include <unordered_map>
 
+#include "common/index_map.h"
 #include "segment/patch.h"
-#include "segment/wedges.h"
 #include "segment/segment.h"
+#include "segment/wedges.h"
 
 namespace unfold {
 namespace {
@@ -93,8 +93,7 @@ bool single_fans(const Patch& patch) {
 
 Chart make_chart(const Topology& topology, std::span<const FaceIndex> faces) {
   Chart chart;
-  std::unordered_map<VertexIndex, VertexIndex> local;
-  local.reserve(faces.size());
+  IndexMap local(faces.size());
   chart.triangles.reserve(faces.size());
   chart.to_mesh_face.reserve(faces.size());
   for (FaceIndex f : faces) {
@@ -102,12 +101,12 @@ Chart make_chart(const Topology& topology, std::span<const FaceIndex> faces) {
     Triangle t;
     for (int c = 0; c < 3; ++c) {
       const VertexIndex v = topology.faces[f][c];
-      auto [it, added] = local.emplace(v, VertexIndex(chart.positions.size()));
+      const auto [index, added] = local.emplace(v, VertexIndex(chart.positions.size()));
       if (added) {
         chart.positions.push_back(topology.positions[v]);
         chart.to_mesh_vertex.push_back(v);
       }
-      t[c] = it->second;
+      t[c] = index;
     }
     chart.triangles.push_back(t);
     chart.to_mesh_face.push_back(f);

@@ -1,1 +1,1 @@
-unfold_add_test(unfold_common_test heap_tuning_test.cpp bucket_sort_test.cpp)
+unfold_add_test(unfold_common_test heap_tuning_test.cpp bucket_sort_test.cpp index_map_test.cpp)
