@@ -29,16 +29,20 @@ void mark_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& q, Bitmap& ou
   const int r0 = std::max(0, static_cast<int>(std::floor(std::min(p.y(), q.y()) - s)));
   const int r1 = std::min(out.height() - 1, static_cast<int>(std::floor(std::max(p.y(), q.y()) + s)));
   const double dy = q.y() - p.y();
-  for (int r = r0; r <= r1; ++r) {
-    double xa, xb;
-    if (std::abs(dy) < 1e-12) {
-      xa = std::min(p.x(), q.x()), xb = std::max(p.x(), q.x());
-    } else {  // the segment clipped to the slab r - s <= y <= r + 1 + s
-      const double ta = std::clamp((r - s - p.y()) / dy, 0.0, 1.0), tb = std::clamp((r + 1 + s - p.y()) / dy, 0.0, 1.0);
-      const double x0 = p.x() + ta * (q.x() - p.x()), x1 = p.x() + tb * (q.x() - p.x());
-      xa = std::min(x0, x1), xb = std::max(x0, x1);
-    }
-    out.set_run(r, static_cast<int>(std::floor(xa - s)), static_cast<int>(std::floor(xb + s)));
+  if (std::abs(dy) < 1e-12) {
+    const int xa = static_cast<int>(std::floor(std::min(p.x(), q.x()) - s));
+    const int xb = static_cast<int>(std::floor(std::max(p.x(), q.x()) + s));
+    for (int r = r0; r <= r1; ++r) out.set_run(r, xa, xb);
+    return;
+  }
+  // A product with the reciprocal, not a division per row: the rounding it adds is far inside the slack.
+  const double per_y = 1.0 / dy, dx = q.x() - p.x();
+  for (int r = r0; r <= r1; ++r) {  // the segment clipped to the slab r - s <= y <= r + 1 + s
+    const double ta = std::clamp((r - s - p.y()) * per_y, 0.0, 1.0),
+                 tb = std::clamp((r + 1 + s - p.y()) * per_y, 0.0, 1.0);
+    const double x0 = p.x() + ta * dx, x1 = p.x() + tb * dx;
+    out.set_run(r, static_cast<int>(std::floor(std::min(x0, x1) - s)),
+                static_cast<int>(std::floor(std::max(x0, x1) + s)));
   }
 }
 
@@ -62,10 +66,9 @@ void fill_wound(const std::vector<Eigen::Vector2d>& q, const std::vector<std::ar
     // rows whose center r + 0.5 lies in [lo, hi)
     const int r0 = std::max(0, static_cast<int>(std::ceil(lo - 0.5)));
     const int r1 = std::min(out.height() - 1, static_cast<int>(std::ceil(hi - 0.5)) - 1);
-    for (int r = r0; r <= r1; ++r) {
-      const double t = (r + 0.5 - a.y()) / (b.y() - a.y());
-      crossings.push_back(Crossing{r, a.x() + t * (b.x() - a.x()), dir});
-    }
+    const double per_y = 1.0 / (b.y() - a.y()), dx = b.x() - a.x();
+    for (int r = r0; r <= r1; ++r)
+      crossings.push_back(Crossing{r, a.x() + (r + 0.5 - a.y()) * per_y * dx, dir});
   }
   bucket_sort(crossings, static_cast<std::size_t>(out.height()), [](const Crossing& c) { return c.row; },
               std::less<>());  // by row, then x

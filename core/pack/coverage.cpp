@@ -39,6 +39,7 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
   m.mask = std::move(mask);
   const Bitmap& bits = m.mask.bits;
   std::vector<int> longest(bits.height(), 0);
+  m.runs.reserve(2 * static_cast<std::size_t>(bits.height()));  // a round chart has one run a row
   for (int y = 0; y < bits.height(); ++y) {
     const std::uint64_t* row = bits.row(y);
     int x = 0;

@@ -90,11 +90,12 @@ double turned_height(const PackChart& chart, double turn) {
   return chart.points.empty() ? 0.0 : hi - lo;
 }
 
-std::vector<double> rotations_of(const PackChart& chart, PackRotation mode, std::size_t searched) {
+//! `box`: the chart's minimum-area box turn.
+std::vector<double> rotations_of(const PackChart& chart, PackRotation mode, double box,
+                                 std::size_t searched) {
   const double quarter = std::numbers::pi / 2;
   if (mode == PackRotation::none) return {0.0};
   if (mode == PackRotation::quarter) return {0.0, quarter};
-  const double box = min_area_rotation(chart.points);
   std::vector<double> out = {box, box + quarter};
   for (int k = 0; k < kAnyAngles; ++k) out.push_back(2 * std::numbers::pi * k / kAnyAngles);
   // Searching every turn costs a placement search each; keep the ones with the smallest bounding boxes
@@ -121,6 +122,7 @@ struct Problem {
   std::vector<std::vector<double>> rotations;  //!< per chart
   std::vector<ChartOutline> outlines;          //!< per chart: rasterized instead of its triangles when usable
   std::vector<std::vector<double>> heights;    //!< per chart and turn: the turned chart's height (chart units)
+  std::vector<double> box_area, chart_area;    //!< per chart: its minimum-area box's area, its triangles'
   std::vector<std::size_t> order;              //!< by ChartOrder, ties by index
   double area = 0.0;                           //!< total triangle area in chart units
   int resolution = 0, gap = 0, border = 0, step = 1;
@@ -301,35 +303,39 @@ enum class ChartOrder {
   area,  //!< largest triangle area first
 };
 
-//! The charts' rotations and order (`order`, ties by index) and the gaps of `options`.
-Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOptions& options,
-                             ChartOrder order = ChartOrder::box) {
+//! Puts p.order by `order`, ties by index.
+void order_charts(Problem& p, ChartOrder order) {
+  const std::vector<double>& keys = order == ChartOrder::area ? p.chart_area : p.box_area;
+  p.order.resize(keys.size());
+  std::iota(p.order.begin(), p.order.end(), std::size_t{0});
+  std::stable_sort(p.order.begin(), p.order.end(),
+                   [&](std::size_t a, std::size_t b) { return keys[a] > keys[b]; });
+}
+
+//! The charts' rotations, the gaps of `options`, and the charts in ChartOrder::box order.
+Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOptions& options) {
   Problem p;
   p.charts = &charts;
   p.resolution = options.resolution;
   p.gap = raster_gap(options), p.border = raster_border(options), p.step = raster_alignment(options);
   if (p.resolution - 2 * p.border < 1)
     return fail(Errc::invalid_argument, "pack: mip_levels leave no room at this resolution", "/mip_levels");
-  // By default charts go by the area of their minimum-area box, not their own: a sprawling chart of little
-  // area placed late finds no room wide enough left (7 of 8 corpus scans and assets pack tighter this way).
-  std::vector<double> keys(charts.size());
-  for (std::size_t c = 0; c < charts.size(); ++c) {
-    const double area = triangle_area(charts[c]);
-    p.area += area;
-    keys[c] = order == ChartOrder::area ? area : turned_box_area(charts[c], min_area_rotation(charts[c].points));
-    p.outlines.push_back(outline_of(charts[c].points, charts[c].triangles));
-  }
   // Few charts are searched at every turn: irregular shapes find gaps at angles their boxes do not suggest
   // (corpus scans with 6-40 charts pack 1-11 points tighter), and the cost stays small.
   const std::size_t searched = charts.size() <= kAllTurnsCharts ? kAllTurns : kSearchedTurns;
   for (std::size_t c = 0; c < charts.size(); ++c) {
-    p.rotations.push_back(rotations_of(charts[c], options.rotation, searched));
+    const double box_turn = min_area_rotation(charts[c].points);
+    p.chart_area.push_back(triangle_area(charts[c]));
+    p.box_area.push_back(turned_box_area(charts[c], box_turn));
+    p.area += p.chart_area.back();
+    p.outlines.push_back(outline_of(charts[c].points, charts[c].triangles));
+    p.rotations.push_back(rotations_of(charts[c], options.rotation, box_turn, searched));
     p.heights.emplace_back();
     for (double turn : p.rotations.back()) p.heights.back().push_back(turned_height(charts[c], turn));
   }
-  p.order.resize(charts.size());
-  std::iota(p.order.begin(), p.order.end(), std::size_t{0});
-  std::stable_sort(p.order.begin(), p.order.end(), [&](std::size_t a, std::size_t b) { return keys[a] > keys[b]; });
+  // By default charts go by the area of their minimum-area box, not their own: a sprawling chart of little
+  // area placed late finds no room wide enough left (7 of 8 corpus scans and assets pack tighter this way).
+  order_charts(p, ChartOrder::box);
   if (!(p.area > 0.0)) return fail(Errc::unprocessable, "pack: the charts have no area to rasterize");
   return p;
 }
@@ -416,13 +422,8 @@ Result<std::pair<double, Layout>> fit_shrinking(const Problem& p, double scale, 
   return fail(Errc::unprocessable, "pack: the charts do not fit in the atlas at full resolution");
 }
 
-//! raster_pack for one chart order.
-Result<PackResult> raster_pack_in_order(const std::vector<PackChart>& charts, const PackOptions& options,
-                                        double start, ChartOrder order, MaskCache& cache, RunContext& run) {
-  auto problem = make_problem(charts, options, order);
-  if (!problem) return std::unexpected(problem.error());
-  Problem& p = *problem;
-
+//! raster_pack for the chart order of `p`.
+Result<PackResult> raster_pack_in_order(Problem p, double start, MaskCache& cache, RunContext& run) {
   // The scale search runs on a half-resolution atlas (about 4x cheaper) and promotes the charts that find
   // no place there; the full-resolution layout then starts at the scale found there, in that order, and
   // shrinks until it fits.
@@ -436,7 +437,7 @@ Result<PackResult> raster_pack_in_order(const std::vector<PackChart>& charts, co
   auto searched = search_scale(q, start / factor, cache, run);
   if (!searched) return std::unexpected(searched.error());
   const double searched_scale = searched->first;
-  if (charts.size() <= kChallengedCharts)
+  if (p.order.size() <= kChallengedCharts)
     UNFOLD_RETURN_IF_ERROR(promote_failed_charts(q, searched->first, searched->second, cache, run));
   if (!coarse) {
     p.order = q.order;
@@ -470,26 +471,27 @@ Result<std::optional<PackResult>> raster_pack_at(const Problem& p, double scale,
 
 Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackOptions& options, double start,
                                RunContext& run) {
+  auto problem = make_problem(charts, options);
+  if (!problem) return std::unexpected(problem.error());
+  Problem& p = *problem;
   MaskCache cache;
-  auto best = raster_pack_in_order(charts, options, start, ChartOrder::box, cache, run);
+  auto best = raster_pack_in_order(p, start, cache, run);
   if (!best || charts.size() > kChallengedCharts) return best;
   // Which order wins depends on the charts' shapes: both orders challenge the layout one step of scale above
   // it (the full search ran at half resolution), as long as one of them wins; above kManyChallengesCharts
   // only once (armadillo, 193 charts: 0.606 -> 0.618 for 0.06 s; three times gave 0.630 for 0.35 s, most of
-  // the job). Each order's problem (outlines, turns) is made once, on its first challenge.
-  constexpr ChartOrder kOrders[] = {ChartOrder::box, ChartOrder::area};
-  std::optional<Problem> problems[std::size(kOrders)];
+  // the job). The orders share the problem's outlines and turns.
+  std::vector<std::size_t> orders[2];
+  orders[0] = p.order;  // ChartOrder::box
+  order_charts(p, ChartOrder::area);
+  orders[1] = p.order;
   const int challenges = charts.size() > kManyChallengesCharts ? 1 : kMaxChallenges;
   for (int step = 0; step < challenges; ++step) {
     const double scale = best->scale * options.resolution * (1.0 + kChallengeStep);
     bool won = false;
-    for (std::size_t o = 0; o < std::size(kOrders); ++o) {
-      if (!problems[o]) {
-        auto problem = make_problem(charts, options, kOrders[o]);
-        if (!problem) return std::unexpected(problem.error());
-        problems[o] = std::move(*problem);
-      }
-      auto challenger = raster_pack_at(*problems[o], scale, cache, run);
+    for (const std::vector<std::size_t>& order : orders) {
+      p.order = order;
+      auto challenger = raster_pack_at(p, scale, cache, run);
       if (!challenger) return std::unexpected(challenger.error());
       if (!*challenger) continue;
       best = std::move(**challenger), won = true;
