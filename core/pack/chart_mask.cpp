@@ -44,16 +44,28 @@ void mark_triangle(const Eigen::Vector2d& a0, const Eigen::Vector2d& b0, const E
 
 }  // namespace
 
+std::array<int, 2> mask_size(const std::vector<Eigen::Vector2d>& points, double rotation, double scale,
+                             int max_side) {
+  const double c = std::cos(rotation), s = std::sin(rotation);
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector2d q = turned_point(p, c, s, scale);
+    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  }
+  const Eigen::Vector2d size = hi - lo + Eigen::Vector2d::Constant(3 * kMaskSlack);
+  if (points.empty() || !(size.x() < max_side && size.y() < max_side)) return {0, 0};
+  return {static_cast<int>(std::floor(size.x())) + 1, static_cast<int>(std::floor(size.y())) + 1};
+}
+
 ChartMask rasterize_chart(const std::vector<Eigen::Vector2d>& points,
                           const std::vector<std::array<std::uint32_t, 3>>& triangles, double rotation,
                           double scale, int max_side) {
   ChartMask mask;
-  const double c = std::cos(rotation), s = std::sin(rotation);  // the arithmetic of Placement::apply
+  const double c = std::cos(rotation), s = std::sin(rotation);
   std::vector<Eigen::Vector2d> q(points.size());
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector2d& p = points[i];
-    q[i] = scale * Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+    q[i] = turned_point(points[i], c, s, scale);
     lo = lo.cwiseMin(q[i]), hi = hi.cwiseMax(q[i]);
   }
   if (points.empty()) return mask;

@@ -21,6 +21,18 @@ struct ChartMask {
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();  //!< texel coordinates = scale * R(rotation) * uv + shift
 };
 
+//! A chart point turned by the angle of cosine c and sine s and scaled: the arithmetic of Placement::apply,
+//! which every mask of a chart and its size use.
+inline Eigen::Vector2d turned_point(const Eigen::Vector2d& p, double c, double s, double scale) {
+  return scale * Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+}
+
+//! The (width, height) of the mask of `points` turned by `rotation` and scaled (rasterize_chart's, and
+//! rasterize_outline's with the outline's points), without rasterizing it: {0, 0} when a side would reach
+//! `max_side` texels.
+std::array<int, 2> mask_size(const std::vector<Eigen::Vector2d>& points, double rotation, double scale,
+                             int max_side);
+
 //! The mask of `triangles` over `points`, turned by `rotation` and scaled to `scale` texels per chart unit.
 //! An empty bitmap (width 0) when a side would exceed `max_side` texels.
 ChartMask rasterize_chart(const std::vector<Eigen::Vector2d>& points,

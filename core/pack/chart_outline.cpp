@@ -127,12 +127,11 @@ ChartOutline outline_of(const std::vector<Eigen::Vector2d>& points,
 
 ChartMask rasterize_outline(const ChartOutline& outline, double rotation, double scale, int max_side) {
   ChartMask mask;
-  const double c = std::cos(rotation), s = std::sin(rotation);  // the arithmetic of rasterize_chart
+  const double c = std::cos(rotation), s = std::sin(rotation);
   std::vector<Eigen::Vector2d> q(outline.points.size());
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
   for (std::size_t i = 0; i < q.size(); ++i) {
-    const Eigen::Vector2d& p = outline.points[i];
-    q[i] = scale * Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+    q[i] = turned_point(outline.points[i], c, s, scale);
     lo = lo.cwiseMin(q[i]), hi = hi.cwiseMax(q[i]);
   }
   if (q.empty()) return mask;

@@ -12,8 +12,6 @@ namespace {
 
 constexpr std::size_t kWidestRows = 32;  //!< rows_can_hold tests this many rows: a filter, not the test
 
-int align_up(int v, int step) { return (v + step - 1) & ~(step - 1); }  // step: a power of two
-
 //! The kWidestRows rows with the longest runs (`longest`, per row, at most `width`), longest first, ties by
 //! row. A histogram of the lengths gives the shortest length that makes the cut, so that only the rows at or
 //! above it are sorted (a mask has hundreds of rows; this was a tenth of the packer's time on small meshes).

@@ -33,6 +33,10 @@ struct RotatedMask {
 //! The mask with its row runs filled in.
 RotatedMask describe_mask(double rotation, ChartMask mask);
 
+//! The multiple of `step` (a power of two) at or above v: with v = lo, the first origin Coverage::find tries,
+//! where any mask that fits goes on an empty atlas.
+inline int align_up(int v, int step) { return (v + step - 1) & ~(step - 1); }
+
 //! Where a mask's origin goes, in atlas texels.
 struct Spot {
   int rotation = -1;  //!< index of the chosen turn (set by the caller)

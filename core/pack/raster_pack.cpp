@@ -133,6 +133,26 @@ ChartMask chart_mask(const Problem& p, std::size_t c, double rotation, double sc
   return rasterize_chart((*p.charts)[c].points, (*p.charts)[c].triangles, rotation, scale, max_side);
 }
 
+//! The size chart_mask gives, without rasterizing.
+std::array<int, 2> chart_mask_size(const Problem& p, std::size_t c, double rotation, double scale,
+                                   int max_side) {
+  const std::vector<Eigen::Vector2d>& points =
+      p.outlines[c].usable ? p.outlines[c].points : (*p.charts)[c].points;
+  return mask_size(points, rotation, scale, max_side);
+}
+
+//! Chart c's mask at turn r and `scale`, rasterized and described on first use.
+std::shared_ptr<TurnMask> cached_mask(const Problem& p, std::size_t c, std::size_t r, double scale,
+                                      std::shared_ptr<TurnMask>& cached) {
+  if (!cached) {
+    const int side = p.resolution - 2 * p.border;
+    ChartMask raster = chart_mask(p, c, p.rotations[c][r], scale, side + 1);
+    cached = std::make_shared<TurnMask>();
+    if (raster.bits.width() > 0) cached->mask = describe_mask(p.rotations[c][r], std::move(raster));
+  }
+  return cached;
+}
+
 //! One turn of a chart: where its mask goes lowest, when it goes anywhere (top: the mask's top there).
 struct Candidate {
   std::optional<Spot> spot;
@@ -140,16 +160,41 @@ struct Candidate {
   int top = 0;
 };
 
+//! best_turn for the first chart of a layout. On an empty atlas every turn whose mask fits goes to the
+//! lowest, leftmost origin, so the lowest top is the shortest mask's: the sizes decide, and only the
+//! winner is rasterized (the first chart's turns were an eighth of the masks rasterized on small meshes).
+Result<std::optional<Candidate>> best_turn_on_empty_atlas(const Problem& p, std::size_t c, double scale,
+                                                          std::vector<std::shared_ptr<TurnMask>>& cached) {
+  const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
+  const int origin = align_up(lo, p.step);
+  std::optional<std::size_t> shortest;
+  int shortest_height = 0;
+  for (std::size_t r = 0; r < p.rotations[c].size(); ++r) {
+    const auto [width, height] = chart_mask_size(p, c, p.rotations[c][r], scale, side + 1);
+    if (width == 0 || origin + width - 1 > hi || origin + height - 1 > hi) continue;  // as Coverage::find
+    if (!shortest || height < shortest_height) shortest = r, shortest_height = height;
+  }
+  if (!shortest) return std::optional<Candidate>{};
+  try {
+    std::shared_ptr<TurnMask> mask = cached_mask(p, c, *shortest, scale, cached[*shortest]);
+    return std::optional<Candidate>{Candidate{Spot{static_cast<int>(*shortest), origin, origin},
+                                              std::move(mask), origin + shortest_height}};
+  } catch (const std::exception&) {
+    return fail(Errc::internal, "pack: out of memory while placing a chart");
+  }
+}
+
 //! The best spot of chart c over its turns: the lowest top, then the leftmost, then the first turn. The turns
 //! are tried at once on the run's executor; each skips what cannot beat the lowest top found so far (shared,
 //! so the skipping depends on timing, but it only ever drops turns that lose), and the winner is picked
 //! after all in turn order: the same spot whatever the number of threads.
-Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& coverage, std::size_t c,
-                                           double scale, MaskCache& cache, RunContext& run) {
-  const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
+Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& coverage, bool empty_atlas,
+                                           std::size_t c, double scale, MaskCache& cache, RunContext& run) {
+  const int lo = p.border, hi = p.resolution - 1 - p.border;
   const std::size_t turns = p.rotations[c].size();
   std::vector<std::shared_ptr<TurnMask>>& cached = cache.masks[c];
   cached.resize(turns);  // before the tasks: each fills only its own turn's slot
+  if (empty_atlas) return best_turn_on_empty_atlas(p, c, scale, cached);
   std::vector<Candidate> candidates(turns);
   std::vector<char> failed(turns, 0);
   std::atomic<int> lowest_top{std::numeric_limits<int>::max()};
@@ -158,12 +203,7 @@ Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& cov
       // A turn whose mask is taller than the lowest top above the floor cannot beat it (a texel of slack for
       // the rounding of the mask's own height).
       if (lo + p.heights[c][r] * scale - 1.0 > lowest_top.load()) return;
-      if (!cached[r]) {
-        ChartMask raster = chart_mask(p, c, p.rotations[c][r], scale, side + 1);
-        cached[r] = std::make_shared<TurnMask>();
-        if (raster.bits.width() > 0) cached[r]->mask = describe_mask(p.rotations[c][r], std::move(raster));
-      }
-      const RotatedMask& m = cached[r]->mask;
+      const RotatedMask& m = cached_mask(p, c, r, scale, cached[r])->mask;
       if (m.mask.bits.width() == 0) return;
       const int bound = lowest_top.load();
       auto spot = coverage.find(m, lo, hi, p.step, bound == std::numeric_limits<int>::max() ? 1 << 30 : bound);
@@ -201,7 +241,7 @@ Result<std::optional<Layout>> try_scale(const Problem& p, double scale, MaskCach
   for (std::size_t k = 0; k < p.order.size(); ++k) {
     if (k % 32 == 0) UNFOLD_RETURN_IF_ERROR(run.check());
     const std::size_t c = p.order[k];
-    auto best = best_turn(p, coverage, c, scale, cache, run);
+    auto best = best_turn(p, coverage, k == 0, c, scale, cache, run);
     if (!best) return std::unexpected(best.error());
     if (!*best) {
       if (failed_at) *failed_at = k;

@@ -2,11 +2,12 @@
 // boundary, and charts whose triangles turn both ways are refused (they go triangle by triangle).
 #include "pack/chart_outline.h"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 namespace unfold {
 namespace {
@@ -77,6 +78,31 @@ TEST(ChartOutline, MaskHoldsEveryTriangleTexelAndLittleMore) {
       // Extra texels can only come from the slack around boundary segments: a small share of the mask.
       EXPECT_LE(missing(fast.bits, full.bits), 0.02 * count(full.bits) + 4);
     }
+}
+
+// The packer places a layout's first chart by mask_size alone: it must be the size of the rasterized mask,
+// with both rasterizers, at any turn and scale, and {0, 0} exactly where the rasterizers give no mask (a
+// side's limit at the mask's longer side keeps it, one below drops it).
+TEST(ChartOutline, MaskSizeIsTheRasterizedMasksSize) {
+  const Shape s = curved_patch(30);
+  const ChartOutline outline = outline_of(s.points, s.triangles);
+  ASSERT_TRUE(outline.usable);
+  for (int k = 0; k < 20; ++k) {
+    const double rotation = 0.314 * k, scale = 2.0 + 7.3 * k;
+    const ChartMask unbounded = rasterize_chart(s.points, s.triangles, rotation, scale, 1 << 20);
+    const int longer = std::max(unbounded.bits.width(), unbounded.bits.height());
+    for (int max_side : {1 << 20, longer, longer - 1}) {
+      const ChartMask full = rasterize_chart(s.points, s.triangles, rotation, scale, max_side);
+      const ChartMask fast = rasterize_outline(outline, rotation, scale, max_side);
+      const auto full_size = mask_size(s.points, rotation, scale, max_side);
+      const auto fast_size = mask_size(outline.points, rotation, scale, max_side);
+      EXPECT_EQ(full.bits.width() == 0, max_side == longer - 1) << k;
+      EXPECT_EQ(full_size[0], full.bits.width()) << k << " " << max_side;
+      EXPECT_EQ(full_size[1], full.bits.height()) << k << " " << max_side;
+      EXPECT_EQ(fast_size[0], fast.bits.width()) << k << " " << max_side;
+      EXPECT_EQ(fast_size[1], fast.bits.height()) << k << " " << max_side;
+    }
+  }
 }
 
 TEST(ChartOutline, ClockwiseChartsWorkToo) {
