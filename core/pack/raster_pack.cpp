@@ -162,7 +162,7 @@ struct Candidate {
 
 //! best_turn for the first chart of a layout. On an empty atlas every turn whose mask fits goes to the
 //! lowest, leftmost origin, so the lowest top is the shortest mask's: the sizes decide, and only the
-//! winner is rasterized (the first chart's turns were an eighth of the masks rasterized on small meshes).
+//! winner is rasterized (on a small mesh, about a ninth of the masks a layout rasterized).
 Result<std::optional<Candidate>> best_turn_on_empty_atlas(const Problem& p, std::size_t c, double scale,
                                                           std::vector<std::shared_ptr<TurnMask>>& cached) {
   const int lo = p.border, hi = p.resolution - 1 - p.border, side = hi - lo + 1;
