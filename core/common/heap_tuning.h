@@ -24,6 +24,5 @@ bool keep_freed_memory_for_reuse(std::size_t keep_bytes);
 //! torus 1.3 s of lock contention while unfolding). Call after keep_freed_memory_for_reuse. Returns false
 //! when no range was advised (not glibc, no heap growth, or a kernel without huge pages).
 bool reserve_heap_on_huge_pages(std::size_t bytes);
-bool back_heap_with_huge_pages(std::size_t bytes);
 
 }  // namespace unfold

@@ -303,17 +303,28 @@ Status promote_failed_charts(Problem& p, double& scale, Layout& layout, MaskCach
     const double trial = scale * (1.0 + kPromotionStep);
     const std::vector<std::size_t> fitted_order = p.order;
     bool fitted = false;
+    // The orders that failed at this scale, up to the chart that found no place: the greedy layout of the
+    // charts before it depends on nothing else, so an order that starts the same fails there too, and the
+    // rotations often come back to one (the torus: 8 tries of 3 orders).
+    std::vector<std::vector<std::size_t>> failed_prefixes;
     for (int k = 0; k < kMaxPromotions && !fitted; ++k) {
       std::size_t failed = 0;
-      auto attempt = try_scale(p, trial, cache, run, &failed);
-      if (!attempt) return std::unexpected(attempt.error());
-      if (*attempt) {
-        scale = trial, layout = std::move(**attempt), fitted = true;
-      } else if (failed == 0) {
-        break;  // the first chart itself finds no place: no order helps
+      const auto known = std::find_if(
+          failed_prefixes.begin(), failed_prefixes.end(),
+          [&](const auto& prefix) { return std::equal(prefix.begin(), prefix.end(), p.order.begin()); });
+      if (known != failed_prefixes.end()) {
+        failed = known->size() - 1;
       } else {
-        std::rotate(p.order.begin(), p.order.begin() + failed, p.order.begin() + failed + 1);
+        auto attempt = try_scale(p, trial, cache, run, &failed);
+        if (!attempt) return std::unexpected(attempt.error());
+        if (*attempt) {
+          scale = trial, layout = std::move(**attempt), fitted = true;
+          break;
+        }
+        failed_prefixes.emplace_back(p.order.begin(), p.order.begin() + failed + 1);
       }
+      if (failed == 0) break;  // the first chart itself finds no place: no order helps
+      std::rotate(p.order.begin(), p.order.begin() + failed, p.order.begin() + failed + 1);
     }
     if (!fitted) {
       p.order = fitted_order;
