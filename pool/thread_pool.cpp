@@ -27,10 +27,14 @@ bool spin_until(Done done) {
 
 }  // namespace
 
-ThreadPool::ThreadPool(std::size_t threads) {
+ThreadPool::ThreadPool(std::size_t threads, std::function<void()> on_start) {
   const std::size_t helpers = threads > 1 ? threads - 1 : 0;
   helpers_.reserve(helpers);
-  for (std::size_t i = 0; i < helpers; ++i) helpers_.emplace_back([this] { helper_loop(); });
+  for (std::size_t i = 0; i < helpers; ++i)
+    helpers_.emplace_back([this, on_start] {
+      if (on_start) on_start();
+      helper_loop();
+    });
 }
 
 ThreadPool::~ThreadPool() {

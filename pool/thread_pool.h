@@ -21,8 +21,9 @@ namespace unfold {
 //! deadlock and never oversubscribes.
 class ThreadPool final : public Executor {
  public:
-  //! `threads` tasks at once, the caller's thread included: starts threads - 1 helpers (none for 0 or 1).
-  explicit ThreadPool(std::size_t threads);
+  //! `threads` tasks at once, the caller's thread included: starts threads - 1 helpers (none for 0 or 1),
+  //! each of which first runs `on_start` (when given).
+  explicit ThreadPool(std::size_t threads, std::function<void()> on_start = {});
   ~ThreadPool() override;  //!< joins the helpers; no parallel_for may be running
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;

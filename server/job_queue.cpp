@@ -4,6 +4,7 @@
 #include <iterator>
 #include <optional>
 
+#include "common/heap_tuning.h"
 #include "pipeline/pipeline.h"
 #include "pool/thread_pool.h"
 
@@ -65,12 +66,15 @@ bool is_finished(JobState state) {
 
 JobQueue::JobQueue(const Options& options, Observer observer)
     : observer_(std::move(observer)),
+      warm_up_(options.warm_heap_bytes == 0
+                   ? std::function<void()>{}
+                   : [bytes = options.warm_heap_bytes] { fault_in_thread_heap(bytes); }),
       capacity_(options.capacity),
       timeout_(options.timeout),
       threads_per_job_(static_cast<std::size_t>(std::max(0, options.threads_per_job))) {
   if (threads_per_job_ == 0)
     shared_pool_ =
-        std::make_unique<ThreadPool>(static_cast<std::size_t>(std::max(1, options.shared_threads)));
+        std::make_unique<ThreadPool>(static_cast<std::size_t>(std::max(1, options.shared_threads)), warm_up_);
   const int count = std::max(1, options.workers);
   workers_.reserve(static_cast<std::size_t>(count));
   for (int i = 0; i < count; ++i) workers_.emplace_back([this] { worker_loop(); });
@@ -226,12 +230,13 @@ std::size_t JobQueue::queued_count() const {
 
 void JobQueue::worker_loop() {
   // This worker's own helpers, for the one job it runs at a time, or the shared ones.
+  if (warm_up_) warm_up_();
   std::optional<ThreadPool> own;
   std::optional<LoneJobExecutor> lent;
   if (shared_pool_) {
     lent.emplace(*shared_pool_, running_now_);
   } else {
-    own.emplace(threads_per_job_);
+    own.emplace(threads_per_job_, warm_up_);
   }
   Executor& executor = shared_pool_ ? static_cast<Executor&>(*lent) : *own;
   for (;;) {

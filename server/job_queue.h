@@ -63,6 +63,9 @@ class JobQueue {
     //! `shared_threads` instead, lent to a job only while no other job runs (see LoneJobExecutor)
     int threads_per_job = 1;
     int shared_threads = 1;
+    //! heap each worker and helper thread faults in when it starts, so that the first job each one runs
+    //! does not pay for its fresh memory (common/heap_tuning.h: fault_in_thread_heap); 0 = none
+    std::size_t warm_heap_bytes = 0;
   };
 
   JobQueue(const Options& options, Observer observer);
@@ -121,6 +124,7 @@ class JobQueue {
   void notify(const JobStatus& status) const;
 
   Observer observer_;
+  std::function<void()> warm_up_;  //!< run first by every worker and helper thread; empty: nothing
   std::size_t capacity_;
   std::chrono::milliseconds timeout_;
   std::size_t threads_per_job_;

@@ -16,6 +16,9 @@ constexpr int kListenBacklog = 1024;
 
 //! Listener threads: event streams and synchronous unwraps each hold one for as long as they last.
 constexpr std::size_t kListenerThreads = 32;
+//! Heap each job thread faults in at start: about what a small mesh's job uses on a worker (a 9k-triangle
+//! torus faulted 15 MB in on its first job, and made the first request on each worker 30 ms slower).
+constexpr std::size_t kWarmHeapBytes = std::size_t{16} << 20;
 
 //! Hands a finished job's status to its callback URL, when its request named one (request.json).
 void send_callback(const JobStore& store, CallbackSender& callbacks, const JobStatus& status,
@@ -74,9 +77,9 @@ Server::Server(const ServerConfig& config, JobStore store, JobRunner runner,
     : config_(config), store_(std::move(store)) {
   const JobStore* persisted = &store_;
   SharedQueue* shared_queue = shared.get();
-  JobQueue::Options options{effective_workers(config_), config_.queue_size,
-                            std::chrono::seconds(config_.job_timeout_s), config_.threads_per_job,
-                            lone_job_threads()};
+  JobQueue::Options options{
+      effective_workers(config_), config_.queue_size, std::chrono::seconds(config_.job_timeout_s),
+      config_.threads_per_job,    lone_job_threads(), kWarmHeapBytes};
   CallbackOptions callback_options;
   callback_options.secret = config_.callback_secret;
   callbacks_ = std::make_unique<CallbackSender>(callback_options);

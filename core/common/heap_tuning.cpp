@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <cstdlib>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -50,6 +51,14 @@ bool reserve_heap_on_huge_pages(std::size_t bytes) {
   (void)bytes;
   return false;
 #endif
+}
+
+void fault_in_thread_heap(std::size_t bytes) {
+  constexpr std::size_t kPage = 4096;
+  auto* block = static_cast<volatile char*>(std::malloc(bytes));  // volatile: the writes must happen
+  if (!block) return;
+  for (std::size_t i = 0; i < bytes; i += kPage) block[i] = 0;
+  std::free(const_cast<char*>(block));
 }
 
 }  // namespace unfold

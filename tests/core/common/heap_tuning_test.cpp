@@ -1,5 +1,5 @@
-// The executables' malloc settings take effect: a freed block of a few MiB is reused, not unmapped, and
-// the reserved heap range asks for huge pages.
+// The executables' malloc settings take effect: a freed block of a few MiB is reused, not unmapped, the
+// reserved heap range asks for huge pages, and a thread that faulted its heap in reuses those pages.
 #include "common/heap_tuning.h"
 
 #include <gtest/gtest.h>
@@ -8,9 +8,11 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
+#include <sys/resource.h>
 #endif
 
 namespace unfold {
@@ -48,6 +50,37 @@ TEST(HeapTuning, TheReservedHeapAsksForHugePages) {
   if (!reserve_heap_on_huge_pages(std::size_t{64} << 20)) GTEST_SKIP() << "no huge pages on this kernel";
   const std::string flags = heap_vm_flags();
   EXPECT_NE(flags.find(" hg"), std::string::npos) << flags;  // hg: madvised MADV_HUGEPAGE
+}
+
+//! Minor page faults of the calling thread so far.
+long thread_minor_faults() {
+  rusage usage{};
+  getrusage(RUSAGE_THREAD, &usage);
+  return usage.ru_minflt;
+}
+
+//! Faults a fresh thread takes to allocate and write `bytes`, after fault_in_thread_heap(`warm`).
+long faults_of_first_block(std::size_t warm, std::size_t bytes) {
+  long faults = 0;
+  std::thread thread([&] {
+    if (warm > 0) fault_in_thread_heap(warm);
+    const long before = thread_minor_faults();
+    auto* block = static_cast<volatile char*>(std::malloc(bytes));  // volatile: the writes must happen
+    for (std::size_t i = 0; block && i < bytes; i += 4096) block[i] = 1;
+    faults = thread_minor_faults() - before;
+    std::free(const_cast<char*>(block));
+  });
+  thread.join();
+  return faults;
+}
+
+TEST(HeapTuning, AWarmedThreadHeapServesItsFirstBlocksWithoutFaults) {
+  ASSERT_TRUE(keep_freed_memory_for_reuse(std::size_t{1} << 30));
+  constexpr std::size_t kBlock = std::size_t{4} << 20;  // 1,024 pages
+  const long cold = faults_of_first_block(0, kBlock);
+  const long warmed = faults_of_first_block(std::size_t{8} << 20, kBlock);
+  EXPECT_GE(cold, 500);  // a fresh thread's arena faults its pages in on first touch (1,025 here)
+  EXPECT_LE(warmed, cold / 10) << "cold " << cold;  // 0 here
 }
 #endif
 
