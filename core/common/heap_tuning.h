@@ -28,8 +28,8 @@ bool reserve_heap_on_huge_pages(std::size_t bytes);
 //! Faults in `bytes` of the calling thread's heap now, for a thread that is idle until its first job: the
 //! block is allocated, a byte of each page written, and freed for the job to reuse (call after
 //! keep_freed_memory_for_reuse, which keeps it). glibc gives each thread an arena of its own on small pages,
-//! and a first touch costs 7-10 us on a 2-core VM: a server's first job on each worker took 3,000-3,700
-//! faults more than the next, 35 ms of a 65 ms request.
+//! and a first touch costs about 9 us on a 2-core VM: a server's first job on each worker took 3,000-3,700
+//! faults more than the next, about 30 ms on a request that takes 65 ms warm.
 void fault_in_thread_heap(std::size_t bytes);
 
 }  // namespace unfold

@@ -44,7 +44,9 @@ class IndexMap {
   std::size_t size_ = 0;
   int shift_ = 0;  //!< 64 - log2(slots)
 
-  static std::size_t capacity_for(std::size_t keys) { return std::bit_ceil(std::max<std::size_t>(16, 2 * keys)); }
+  static std::size_t capacity_for(std::size_t keys) {
+    return std::bit_ceil(std::max<std::size_t>(16, 2 * keys));
+  }
 
   //! The slot holding `key`, or the empty slot where it would go.
   std::size_t probe(std::uint32_t key) const {

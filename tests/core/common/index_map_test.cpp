@@ -16,8 +16,9 @@ TEST(IndexMap, MapsAsUnorderedMapDoesWhileItGrows) {
   for (std::uint32_t i = 0; i < 2000; ++i) {
     state = state * 6364136223846793005ull + 1442695040888963407ull;
     // Few distinct keys, so that many emplaces find their key mapped already; some near the top of the range.
-    const std::uint32_t key = (state >> 40) % 2 ? static_cast<std::uint32_t>((state >> 33) % 700)
-                                                : 0xFFFFFFFEu - static_cast<std::uint32_t>((state >> 33) % 50);
+    const std::uint32_t key = (state >> 40) % 2
+                                  ? static_cast<std::uint32_t>((state >> 33) % 700)
+                                  : 0xFFFFFFFEu - static_cast<std::uint32_t>((state >> 33) % 50);
     const auto [value, added] = map.emplace(key, i);
     const auto [it, reference_added] = reference.emplace(key, i);
     ASSERT_EQ(added, reference_added) << "key " << key;
