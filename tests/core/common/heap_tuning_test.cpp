@@ -74,7 +74,17 @@ long faults_of_first_block(std::size_t warm, std::size_t bytes) {
   return faults;
 }
 
+//! Whether the kernel backs every anonymous mapping with huge pages (a fresh arena then takes a few faults).
+bool huge_pages_always() {
+  std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string line;
+  std::getline(mode, line);
+  return line.find("[always]") != std::string::npos;
+}
+
 TEST(HeapTuning, AWarmedThreadHeapServesItsFirstBlocksWithoutFaults) {
+  if (huge_pages_always())
+    GTEST_SKIP() << "transparent huge pages are 'always': fresh arenas take few faults";
   ASSERT_TRUE(keep_freed_memory_for_reuse(std::size_t{1} << 30));
   constexpr std::size_t kBlock = std::size_t{4} << 20;  // 1,024 pages
   const long cold = faults_of_first_block(0, kBlock);
