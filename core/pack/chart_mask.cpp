@@ -10,10 +10,10 @@ namespace {
 //! scan range, the three edge normals per texel).
 void mark_triangle(const Eigen::Vector2d& a0, const Eigen::Vector2d& b0, const Eigen::Vector2d& c0, Bitmap& out) {
   const Eigen::Vector2d lo = a0.cwiseMin(b0).cwiseMin(c0), hi = a0.cwiseMax(b0).cwiseMax(c0);
-  const int x0 = std::max(0, static_cast<int>(std::floor(lo.x() - kMaskSlack)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(lo.y() - kMaskSlack)));
-  const int x1 = std::min(out.width() - 1, static_cast<int>(std::floor(hi.x() + kMaskSlack)));
-  const int y1 = std::min(out.height() - 1, static_cast<int>(std::floor(hi.y() + kMaskSlack)));
+  const int x0 = std::max(0, floor_to_int(lo.x() - kMaskSlack));
+  const int y0 = std::max(0, floor_to_int(lo.y() - kMaskSlack));
+  const int x1 = std::min(out.width() - 1, floor_to_int(hi.x() + kMaskSlack));
+  const int y1 = std::min(out.height() - 1, floor_to_int(hi.y() + kMaskSlack));
   const double area2 = (b0 - a0).x() * (c0 - a0).y() - (b0 - a0).y() * (c0 - a0).x();
   const double longest = std::max({(b0 - a0).norm(), (c0 - b0).norm(), (a0 - c0).norm()});
   if (!(std::abs(area2) > 1e-9 * std::max(longest * longest, 1e-30))) {  // degenerate: keep its whole box
@@ -54,7 +54,7 @@ std::array<int, 2> mask_size(const std::vector<Eigen::Vector2d>& points, double 
   }
   const Eigen::Vector2d size = hi - lo + Eigen::Vector2d::Constant(3 * kMaskSlack);
   if (points.empty() || !(size.x() < max_side && size.y() < max_side)) return {0, 0};
-  return {static_cast<int>(std::floor(size.x())) + 1, static_cast<int>(std::floor(size.y())) + 1};
+  return {floor_to_int(size.x()) + 1, floor_to_int(size.y()) + 1};
 }
 
 ChartMask rasterize_chart(const std::vector<Eigen::Vector2d>& points,
@@ -72,7 +72,7 @@ ChartMask rasterize_chart(const std::vector<Eigen::Vector2d>& points,
   mask.shift = Eigen::Vector2d::Constant(2 * kMaskSlack) - lo;
   const Eigen::Vector2d size = hi - lo + Eigen::Vector2d::Constant(3 * kMaskSlack);
   if (!(size.x() < max_side && size.y() < max_side)) return mask;
-  mask.bits = Bitmap(static_cast<int>(std::floor(size.x())) + 1, static_cast<int>(std::floor(size.y())) + 1);
+  mask.bits = Bitmap(floor_to_int(size.x()) + 1, floor_to_int(size.y()) + 1);
   for (Eigen::Vector2d& p : q) p += mask.shift;
   for (const auto& t : triangles)
     if (t[0] < q.size() && t[1] < q.size() && t[2] < q.size()) mark_triangle(q[t[0]], q[t[1]], q[t[2]], mask.bits);

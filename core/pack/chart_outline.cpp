@@ -26,12 +26,12 @@ bool degenerate(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen:
 //! exact x range.
 void mark_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& q, Bitmap& out) {
   const double s = kMaskSlack;
-  const int r0 = std::max(0, static_cast<int>(std::floor(std::min(p.y(), q.y()) - s)));
-  const int r1 = std::min(out.height() - 1, static_cast<int>(std::floor(std::max(p.y(), q.y()) + s)));
+  const int r0 = std::max(0, floor_to_int(std::min(p.y(), q.y()) - s));
+  const int r1 = std::min(out.height() - 1, floor_to_int(std::max(p.y(), q.y()) + s));
   const double dy = q.y() - p.y();
   if (std::abs(dy) < 1e-12) {
-    const int xa = static_cast<int>(std::floor(std::min(p.x(), q.x()) - s));
-    const int xb = static_cast<int>(std::floor(std::max(p.x(), q.x()) + s));
+    const int xa = floor_to_int(std::min(p.x(), q.x()) - s);
+    const int xb = floor_to_int(std::max(p.x(), q.x()) + s);
     for (int r = r0; r <= r1; ++r) out.set_run(r, xa, xb);
     return;
   }
@@ -41,45 +41,55 @@ void mark_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& q, Bitmap& ou
     const double ta = std::clamp((r - s - p.y()) * per_y, 0.0, 1.0),
                  tb = std::clamp((r + 1 + s - p.y()) * per_y, 0.0, 1.0);
     const double x0 = p.x() + ta * dx, x1 = p.x() + tb * dx;
-    out.set_run(r, static_cast<int>(std::floor(std::min(x0, x1) - s)),
-                static_cast<int>(std::floor(std::max(x0, x1) + s)));
+    out.set_run(r, floor_to_int(std::min(x0, x1) - s), floor_to_int(std::max(x0, x1) + s));
   }
 }
 
-//! Sets the texels whose centers the directed edges wind around (nonzero rule), row by row.
+//! Sets the texels whose centers the directed edges wind around (nonzero rule), row by row. The crossings are
+//! counted per row, then written into their row's slots: no sort moves them between rows, and a row holds few
+//! (two for a simple outline), sorted by x in place. Crossings at one x may come in either order: the span
+//! between them is at most the texel whose center the edge passes through, which the boundary holds anyway.
 void fill_wound(const std::vector<Eigen::Vector2d>& q, const std::vector<std::array<std::uint32_t, 2>>& edges,
                 Bitmap& out) {
   struct Crossing {
-    int row;
     double x;
     int dir;  // +1 upwards, -1 downwards
-    bool operator<(const Crossing& o) const { return row != o.row ? row < o.row : x < o.x; }
   };
-  std::vector<Crossing> crossings;
-  crossings.reserve(2 * static_cast<std::size_t>(out.height()));  // a simple outline crosses each row twice
+  const int height = out.height();
+  auto rows_crossed = [height](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    // rows whose center r + 0.5 lies in [lo, hi)
+    const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
+    return std::pair{std::max(0, ceil_to_int(lo - 0.5)), std::min(height - 1, ceil_to_int(hi - 0.5) - 1)};
+  };
+  std::vector<int> end(static_cast<std::size_t>(height) + 1, 0);  // per row: counts, then where its slots end
+  for (const auto& e : edges) {
+    if (q[e[0]].y() == q[e[1]].y()) continue;
+    const auto [r0, r1] = rows_crossed(q[e[0]], q[e[1]]);
+    if (r0 <= r1) ++end[r0], --end[r1 + 1];
+  }
+  int total = 0;
+  for (int r = 0, crossing = 0; r < height; ++r) crossing += end[r], end[r] = total, total += crossing;
+  std::vector<Crossing> slots(static_cast<std::size_t>(total));
   for (const auto& e : edges) {
     const Eigen::Vector2d& a = q[e[0]];
     const Eigen::Vector2d& b = q[e[1]];
     if (a.y() == b.y()) continue;
     const int dir = b.y() > a.y() ? 1 : -1;
-    const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
-    // rows whose center r + 0.5 lies in [lo, hi)
-    const int r0 = std::max(0, static_cast<int>(std::ceil(lo - 0.5)));
-    const int r1 = std::min(out.height() - 1, static_cast<int>(std::ceil(hi - 0.5)) - 1);
+    const auto [r0, r1] = rows_crossed(a, b);
     const double per_y = 1.0 / (b.y() - a.y()), dx = b.x() - a.x();
-    for (int r = r0; r <= r1; ++r)
-      crossings.push_back(Crossing{r, a.x() + (r + 0.5 - a.y()) * per_y * dx, dir});
+    for (int r = r0; r <= r1; ++r) slots[end[r]++] = Crossing{a.x() + (r + 0.5 - a.y()) * per_y * dx, dir};
   }
-  bucket_sort(crossings, static_cast<std::size_t>(out.height()), [](const Crossing& c) { return c.row; },
-              std::less<>());  // by row, then x
-  int winding = 0;
-  for (std::size_t i = 0; i + 1 < crossings.size(); ++i) {
-    if (i > 0 && crossings[i].row != crossings[i - 1].row) winding = 0;  // closed loops net zero on a row
-    winding += crossings[i].dir;
-    if (winding == 0 || crossings[i + 1].row != crossings[i].row) continue;
-    // texel centers x + 0.5 in [crossings[i].x, crossings[i+1].x]
-    out.set_run(crossings[i].row, static_cast<int>(std::ceil(crossings[i].x - 0.5)),
-                static_cast<int>(std::floor(crossings[i + 1].x - 0.5)));
+  for (int r = 0, first = 0; r < height; first = end[r++]) {
+    Crossing* row = slots.data() + first;
+    const int n = end[r] - first;
+    for (int i = 1; i < n; ++i)  // insertion sort by x
+      for (int j = i; j > 0 && row[j].x < row[j - 1].x; --j) std::swap(row[j], row[j - 1]);
+    int winding = 0;  // closed loops net zero on a row
+    for (int i = 0; i + 1 < n; ++i) {
+      winding += row[i].dir;
+      // texel centers x + 0.5 in [row[i].x, row[i + 1].x]
+      if (winding != 0) out.set_run(r, ceil_to_int(row[i].x - 0.5), floor_to_int(row[i + 1].x - 0.5));
+    }
   }
 }
 
@@ -138,7 +148,7 @@ ChartMask rasterize_outline(const ChartOutline& outline, double rotation, double
   mask.shift = Eigen::Vector2d::Constant(2 * kMaskSlack) - lo;
   const Eigen::Vector2d size = hi - lo + Eigen::Vector2d::Constant(3 * kMaskSlack);
   if (!(size.x() < max_side && size.y() < max_side)) return mask;
-  mask.bits = Bitmap(static_cast<int>(std::floor(size.x())) + 1, static_cast<int>(std::floor(size.y())) + 1);
+  mask.bits = Bitmap(floor_to_int(size.x()) + 1, floor_to_int(size.y()) + 1);
   for (Eigen::Vector2d& p : q) p += mask.shift;
   for (const auto& e : outline.edges) mark_segment(q[e[0]], q[e[1]], mask.bits);
   fill_wound(q, outline.edges, mask.bits);

@@ -136,6 +136,15 @@ TEST(ChartOutline, HolesStayEmpty) {
   EXPECT_EQ(missing(fast.bits, full.bits), 0);  // axis-aligned edges: exactly the same texels
 }
 
+TEST(ChartMask, IntegerRoundingIsStdFloorAndCeil) {
+  const double step = std::nextafter(1.0, 2.0) - 1.0;
+  for (double v : {-1e6, -2.5, -2.0, -1.5, -1.0, -0.5, -step, -0.0, 0.0, step, 0.5, 1.0, 1.5, 2.0 - step, 2.0,
+                   1e6 + 0.25, 2147483646.5, -2147483647.5}) {
+    EXPECT_EQ(floor_to_int(v), static_cast<int>(std::floor(v))) << v;
+    EXPECT_EQ(ceil_to_int(v), static_cast<int>(std::ceil(v))) << v;
+  }
+}
+
 TEST(ChartOutline, TrianglesTurningBothWaysAreRefused) {
   Shape s = curved_patch(6);
   std::swap(s.triangles[5][1], s.triangles[5][2]);
