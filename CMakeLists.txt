@@ -20,8 +20,9 @@ find_package(draco REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
-find_library(TINYGLTF_LIBRARY NAMES tinygltf REQUIRED)
-find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)  # core/io compiles its implementation
+find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)  # the tests decode PNG previews
+find_library(STB_LIBRARY NAMES stb REQUIRED)
 
 # SuiteSparse (CHOLMOD, UMFPACK) and draco link from the static archives their Debian -dev packages ship:
 # resolved at link time, they spare every process start the dynamic loader's symbol lookups (about 2 ms of

@@ -15,4 +15,7 @@ target_link_libraries(unfold-submit PRIVATE unfold::submit unfold_warnings)
 
 add_executable(unfold main.cpp)
 target_link_libraries(unfold PRIVATE unfold::client unfold_warnings)
+# A static libstdc++ spares each `unfold local` the loading and symbol lookups of the shared one: its start
+# (`unfold --help`) took 5.6 ms, 3.7 ms this way. Nothing it loads brings libstdc++ back (core/io/tinygltf.cpp).
+target_link_options(unfold PRIVATE -static-libstdc++ -static-libgcc)
 add_dependencies(unfold unfold-submit)  # `unfold submit` needs it

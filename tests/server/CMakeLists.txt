@@ -20,6 +20,7 @@ unfold_add_test(unfold_server_test
   stream_binary_test.cpp)
 target_link_libraries(unfold_server_test PRIVATE unfold::server unfold_json_schema PkgConfig::HTTPLIB OpenSSL::Crypto)
 target_include_directories(unfold_server_test SYSTEM PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(unfold_server_test PRIVATE ${STB_LIBRARY})
 target_compile_definitions(unfold_server_test PRIVATE UNFOLD_SERVER_BINARY="$<TARGET_FILE:unfold-server>")
 add_dependencies(unfold_server_test unfold-server)
 
