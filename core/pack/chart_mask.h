@@ -22,7 +22,7 @@ struct ChartMask {
 };
 
 //! std::floor and std::ceil to int, exact for values in int's range: baseline x86-64 has no rounding
-//! instruction, and the rasterizers round twice per row of every edge (a mask took 32 us, 22 us this way).
+//! instruction, and the rasterizers round twice per row of every edge.
 inline int floor_to_int(double v) {
   const int t = static_cast<int>(v);  // towards zero
   return t - (v < t);
