@@ -44,17 +44,22 @@ void mark_triangle(const Eigen::Vector2d& a0, const Eigen::Vector2d& b0, const E
 
 }  // namespace
 
+std::array<int, 2> mask_dims(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, int max_side) {
+  const Eigen::Vector2d size = hi - lo + Eigen::Vector2d::Constant(3 * kMaskSlack);
+  if (!(size.x() < max_side && size.y() < max_side)) return {0, 0};
+  return {floor_to_int(size.x()) + 1, floor_to_int(size.y()) + 1};
+}
+
 std::array<int, 2> mask_size(const std::vector<Eigen::Vector2d>& points, double rotation, double scale,
                              int max_side) {
+  if (points.empty()) return {0, 0};
   const double c = std::cos(rotation), s = std::sin(rotation);
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
   for (const Eigen::Vector2d& p : points) {
     const Eigen::Vector2d q = turned_point(p, c, s, scale);
     lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
   }
-  const Eigen::Vector2d size = hi - lo + Eigen::Vector2d::Constant(3 * kMaskSlack);
-  if (points.empty() || !(size.x() < max_side && size.y() < max_side)) return {0, 0};
-  return {floor_to_int(size.x()) + 1, floor_to_int(size.y()) + 1};
+  return mask_dims(lo, hi, max_side);
 }
 
 ChartMask rasterize_chart(const std::vector<Eigen::Vector2d>& points,
@@ -70,9 +75,9 @@ ChartMask rasterize_chart(const std::vector<Eigen::Vector2d>& points,
   }
   if (points.empty()) return mask;
   mask.shift = Eigen::Vector2d::Constant(2 * kMaskSlack) - lo;
-  const Eigen::Vector2d size = hi - lo + Eigen::Vector2d::Constant(3 * kMaskSlack);
-  if (!(size.x() < max_side && size.y() < max_side)) return mask;
-  mask.bits = Bitmap(floor_to_int(size.x()) + 1, floor_to_int(size.y()) + 1);
+  const auto [width, height] = mask_dims(lo, hi, max_side);
+  if (width == 0) return mask;
+  mask.bits = Bitmap(width, height);
   for (Eigen::Vector2d& p : q) p += mask.shift;
   for (const auto& t : triangles)
     if (t[0] < q.size() && t[1] < q.size() && t[2] < q.size()) mark_triangle(q[t[0]], q[t[1]], q[t[2]], mask.bits);

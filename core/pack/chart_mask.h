@@ -38,6 +38,11 @@ inline Eigen::Vector2d turned_point(const Eigen::Vector2d& p, double c, double s
   return scale * Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y());
 }
 
+//! The (width, height) of a mask whose turned, scaled points span [lo, hi]: the box plus the slack on both
+//! sides, {0, 0} when a side would reach `max_side` texels. mask_size and both rasterizers size masks by it,
+//! so that they agree. Precondition: lo <= hi (some points).
+std::array<int, 2> mask_dims(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, int max_side);
+
 //! The (width, height) of the mask of `points` turned by `rotation` and scaled (rasterize_chart's, and
 //! rasterize_outline's with the outline's points), without rasterizing it: {0, 0} when a side would reach
 //! `max_side` texels.

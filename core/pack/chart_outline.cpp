@@ -146,9 +146,9 @@ ChartMask rasterize_outline(const ChartOutline& outline, double rotation, double
   }
   if (q.empty()) return mask;
   mask.shift = Eigen::Vector2d::Constant(2 * kMaskSlack) - lo;
-  const Eigen::Vector2d size = hi - lo + Eigen::Vector2d::Constant(3 * kMaskSlack);
-  if (!(size.x() < max_side && size.y() < max_side)) return mask;
-  mask.bits = Bitmap(floor_to_int(size.x()) + 1, floor_to_int(size.y()) + 1);
+  const auto [width, height] = mask_dims(lo, hi, max_side);
+  if (width == 0) return mask;
+  mask.bits = Bitmap(width, height);
   for (Eigen::Vector2d& p : q) p += mask.shift;
   for (const auto& e : outline.edges) mark_segment(q[e[0]], q[e[1]], mask.bits);
   fill_wound(q, outline.edges, mask.bits);
