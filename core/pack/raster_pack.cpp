@@ -480,50 +480,69 @@ Result<std::pair<double, Layout>> fit_shrinking(const Problem& p, double scale, 
   return fail(Errc::unprocessable, "pack: the charts do not fit in the atlas at full resolution");
 }
 
-//! raster_pack for the chart order of `p`.
-Result<PackResult> raster_pack_in_order(Problem p, double start, MaskCache& cache, RunContext& run) {
-  // The scale search runs on a half-resolution atlas (about 4x cheaper) and promotes the charts that find
-  // no place there; the full-resolution layout then starts at the scale found there, in that order, and
-  // shrinks until it fits.
-  const bool coarse = p.resolution >= kMinCoarseResolution;
+//! The scale search of raster_pack, in full-resolution scale (texels per chart unit at p.resolution).
+struct ScaleSearch {
+  bool coarse = false;             //!< run at half resolution; otherwise `layout` is the full-resolution one
+  double scale = 0.0;              //!< after the promotions
+  std::vector<std::size_t> order;  //!< after the promotions
+  double searched_scale = 0.0;     //!< before them, in the chart order of `p`
+  Layout layout;                   //!< at `scale`, in `order`, at the resolution searched
+};
+
+//! The scale search for the chart order of `p`. It runs on a half-resolution atlas (about 4x cheaper) and
+//! promotes the charts that find no place there.
+Result<ScaleSearch> search_scale_coarsely(const Problem& p, double start, MaskCache& cache, RunContext& run) {
+  ScaleSearch out;
+  out.coarse = p.resolution >= kMinCoarseResolution;
   Problem q = p;
-  if (coarse) {
+  if (out.coarse) {
     q.resolution = p.resolution / 2, q.gap = (p.gap + 1) / 2, q.border = (p.border + 1) / 2;
     q.step = std::max(1, p.step / 2);
   }
   const double factor = static_cast<double>(p.resolution) / q.resolution;
   auto searched = search_scale(q, start / factor, cache, run);
   if (!searched) return std::unexpected(searched.error());
-  const double searched_scale = searched->first;
+  out.searched_scale = searched->first * factor;
   if (p.order.size() <= kChallengedCharts)
     UNFOLD_RETURN_IF_ERROR(promote_failed_charts(q, searched->first, searched->second, cache, run));
-  if (!coarse) {
-    p.order = q.order;
-    return finish(p, searched->first, searched->second);
-  }
+  out.scale = searched->first * factor;
+  out.order = std::move(q.order);
+  out.layout = std::move(searched->second);
+  return out;
+}
+
+//! The full-resolution layout after a coarse search: it starts at the scale found there, in that order, and
+//! shrinks until it fits.
+Result<PackResult> fit_searched(Problem p, const ScaleSearch& searched, MaskCache& cache, RunContext& run) {
   const std::vector<std::size_t> order_searched = std::move(p.order);
-  p.order = q.order;
-  auto fitted = fit_shrinking(p, searched->first * factor, cache, run);
+  p.order = searched.order;
+  auto fitted = fit_shrinking(p, searched.scale, cache, run);
   if (!fitted) return std::unexpected(fitted.error());
   // A promoted order can fit the half-resolution atlas yet need more shrinking at full resolution than the
   // searched one: then the searched order gets its own try, and the larger scale wins.
-  if (fitted->first < searched_scale * factor && p.order != order_searched) {
+  if (fitted->first < searched.searched_scale && p.order != order_searched) {
     p.order = order_searched;
-    auto other = fit_shrinking(p, searched_scale * factor, cache, run);
+    auto other = fit_shrinking(p, searched.searched_scale, cache, run);
     if (!other) return std::unexpected(other.error());
     if (other->first > fitted->first) fitted = std::move(other);
   }
   return finish(p, fitted->first, fitted->second);
 }
 
-//! The layout of problem `p` at `scale` texels per chart unit at full resolution, if every chart finds a place.
-Result<std::optional<PackResult>> raster_pack_at(const Problem& p, double scale, MaskCache& cache,
-                                                 RunContext& run) {
-  auto attempt = try_scale(p, scale, cache, run);
-  if (!attempt) return std::unexpected(attempt.error());
-  if (!*attempt) return std::optional<PackResult>{};
-  return std::optional<PackResult>{finish(p, scale, **attempt)};
+//! The layout of the first of `orders` in which every chart finds a place at `scale` texels per chart unit.
+Result<std::optional<PackResult>> first_fitting(Problem& p, const std::vector<std::size_t> (&orders)[2],
+                                                double scale, MaskCache& cache, RunContext& run) {
+  for (const std::vector<std::size_t>& order : orders) {
+    p.order = order;
+    auto attempt = try_scale(p, scale, cache, run);
+    if (!attempt) return std::unexpected(attempt.error());
+    if (*attempt) return std::optional<PackResult>{finish(p, scale, **attempt)};
+  }
+  return std::optional<PackResult>{};
 }
+
+//! The scale a challenger tries above a layout of PackResult::scale `packed`.
+double challenge_scale(double packed, int resolution) { return packed * resolution * (1.0 + kChallengeStep); }
 
 }  // namespace
 
@@ -533,8 +552,9 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
   if (!problem) return std::unexpected(problem.error());
   Problem& p = *problem;
   MaskCache cache;
-  auto best = raster_pack_in_order(p, start, cache, run);
-  if (!best || charts.size() > kChallengedCharts) return best;
+  auto searched = search_scale_coarsely(p, start, cache, run);
+  if (!searched) return std::unexpected(searched.error());
+  const bool challenged = charts.size() <= kChallengedCharts;
   // Which order wins depends on the charts' shapes: both orders challenge the layout one step of scale above
   // it (the full search ran at half resolution), as long as one of them wins; above kManyChallengesCharts
   // only once (armadillo, 193 charts: 0.606 -> 0.618 for 0.06 s; three times gave 0.630 for 0.35 s, most of
@@ -543,21 +563,39 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
   orders[0] = p.order;  // ChartOrder::box
   order_charts(p, ChartOrder::area);
   orders[1] = p.order;
-  const int challenges = charts.size() > kManyChallengesCharts ? 1 : kMaxChallenges;
-  for (int step = 0; step < challenges; ++step) {
-    const double scale = best->scale * options.resolution * (1.0 + kChallengeStep);
-    bool won = false;
-    for (const std::vector<std::size_t>& order : orders) {
-      p.order = order;
-      auto challenger = raster_pack_at(p, scale, cache, run);
-      if (!challenger) return std::unexpected(challenger.error());
-      if (!*challenger) continue;
-      best = std::move(**challenger), won = true;
-      break;
-    }
-    if (!won) break;
+  p.order = orders[0];
+  const int challenges = !challenged ? 0 : charts.size() > kManyChallengesCharts ? 1 : kMaxChallenges;
+  std::optional<PackResult> best;
+  int step = 0;
+  double failed_challenge = 0.0;
+  if (searched->coarse && challenges > 0) {
+    // The full-resolution layout at the searched scale nearly always fits, so the first challenge would be
+    // tried at this scale: tried first, a win makes that layout needless (the torus: 22 layouts -> 21),
+    // and a loss is remembered, not tried again.
+    const double scale = challenge_scale(searched->scale / p.resolution, options.resolution);
+    auto challenger = first_fitting(p, orders, scale, cache, run);
+    if (!challenger) return std::unexpected(challenger.error());
+    if (*challenger)
+      best = std::move(**challenger), step = 1;
+    else
+      failed_challenge = scale;
   }
-  return best;
+  if (!best) {
+    p.order = orders[0];
+    auto fitted = searched->coarse ? fit_searched(p, *searched, cache, run)
+                                   : Result<PackResult>(finish(p, searched->scale, searched->layout));
+    if (!fitted) return std::unexpected(fitted.error());
+    best = std::move(*fitted);
+  }
+  for (; step < challenges; ++step) {
+    const double scale = challenge_scale(best->scale, options.resolution);
+    if (scale == failed_challenge) break;  // the same scale, so the same layouts: tried already
+    auto challenger = first_fitting(p, orders, scale, cache, run);
+    if (!challenger) return std::unexpected(challenger.error());
+    if (!*challenger) break;
+    best = std::move(**challenger);
+  }
+  return std::move(*best);
 }
 
 }  // namespace unfold
