@@ -4,6 +4,7 @@
 #include "client/batch.h"
 #include "client/commands.h"
 #include "client/files.h"
+#include "common/heap_tuning.h"
 #include "pipeline/pipeline.h"
 #include "pool/thread_pool.h"
 
@@ -52,7 +53,9 @@ int run_local(const Command& command) {
     std::fprintf(stderr, "unfold: %s\n", options.error().message.c_str());
     return 2;
   }
-  ThreadPool pool(command.threads > 0 ? static_cast<std::size_t>(command.threads) : default_thread_count());
+  // The helpers' arenas on 2 MiB pages too, as main() put the main heap (common/heap_tuning.h).
+  ThreadPool pool(command.threads > 0 ? static_cast<std::size_t>(command.threads) : default_thread_count(),
+                  [] { thread_heap_on_huge_pages(); });
   return run_files(command, [&](const FileJob& file, const RunContext::ProgressFn& progress) {
     return local_file(file, *options, command.json, progress, pool);
   });

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #endif
 
@@ -44,11 +45,75 @@ bool reserve_heap_on_huge_pages(std::size_t bytes) {
   constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
   const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
   const std::uintptr_t top = mallinfo2().keepcost;  // the free chunk at the heap's top
-  const std::uintptr_t first = (end - std::min(top, end) + kHugePage - 1) & ~(kHugePage - 1);
+  const std::uintptr_t top_start = end - std::min(top, end);
+  const std::uintptr_t first = (top_start + kHugePage - 1) & ~(kHugePage - 1);
   if (end <= first) return false;
-  return madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE) == 0;
+  if (madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE) != 0) return false;
+  // The free top below `first` (up to 2 MiB, by where the heap starts) would serve the next blocks on small
+  // pages: up to 300 faults of the torus's CLI job. A block that fills it, never freed, makes the free top
+  // start at `first`; left untouched, its pages cost no memory. A chunk is its size rounded up to 16 bytes
+  // plus a word of header, and both ends are 16-byte aligned.
+  constexpr std::uintptr_t kMinSpacer = 64 << 10;
+  if (first - top_start >= kMinSpacer) {
+    static void* spacer = nullptr;  // held for the process's life
+    if (!spacer) spacer = std::malloc(first - top_start - sizeof(std::size_t));
+  }
+  return true;
 #else
   (void)bytes;
+  return false;
+#endif
+}
+
+namespace {
+
+//! The reserved range of the anonymous mapping that holds `at`: it and the anonymous mappings right after it
+//! (glibc maps a thread arena's heap as one range, read-write up to its current size and inaccessible
+//! beyond). {0, 0} when /proc/self/maps cannot tell.
+std::pair<std::uintptr_t, std::uintptr_t> anonymous_range_of(std::uintptr_t at) {
+  std::FILE* maps = std::fopen("/proc/self/maps", "r");
+  if (!maps) return {0, 0};
+  std::uintptr_t start = 0, end = 0;
+  char line[512];
+  while (std::fgets(line, sizeof line, maps)) {
+    unsigned long lo = 0, hi = 0, offset = 0, inode = 0;
+    char perms[8] = {}, device[16] = {}, path[2] = {};
+    const int fields =
+        std::sscanf(line, "%lx-%lx %7s %lx %15s %lu %1s", &lo, &hi, perms, &offset, device, &inode, path);
+    const bool anonymous = fields == 6 && inode == 0;
+    if (end == 0 && anonymous && lo <= at && at < hi)
+      start = lo, end = hi;
+    else if (end != 0 && anonymous && lo == end)
+      end = hi;
+    else if (end != 0)
+      break;
+  }
+  std::fclose(maps);
+  return {start, end};
+}
+
+}  // namespace
+
+bool thread_heap_on_huge_pages() {
+#if defined(__GLIBC__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+  // A thread's first block creates its arena. With the top pad of keep_freed_memory_for_reuse the arena's
+  // whole 64 MiB range is read-write from the start, so every 2 MiB page of it can be used, except the
+  // first: the arena's header is written at once, which maps that one in small pages. A block held for the
+  // thread's life fills the rest of it (untouched pages cost no memory), so the next blocks come from above.
+  static thread_local void* held[2] = {nullptr, nullptr};
+  if (held[0]) return false;
+  held[0] = std::malloc(64);
+  if (!held[0]) return false;
+  const auto at = reinterpret_cast<std::uintptr_t>(held[0]);
+  const auto [start, end] = anonymous_range_of(at);
+  const std::uintptr_t first = (at + kHugePage - 1) & ~(kHugePage - 1);
+  if (start == 0 || end <= first + kHugePage) return false;
+  if (madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE) != 0) return false;
+  constexpr std::uintptr_t kSlack = 256;  // chunk headers and alignment
+  if (first - at > kSlack) held[1] = std::malloc(first - at - kSlack);
+  return true;
+#else
   return false;
 #endif
 }

@@ -20,10 +20,18 @@ bool keep_freed_memory_for_reuse(std::size_t keep_bytes);
 //! fault instead of 4 KiB. On a 2-core VM a fault took about 10 us, so a job's fresh memory cost more than
 //! its work: 5 MiB of metrics grids took 12 ms to fault in, 0.5 ms on huge pages. Wall time of `unfold
 //! local`: a 5k-triangle sphere 109 -> 88 ms, a 1.4M-triangle torus 11.4 -> 9.4 s; peak RSS unchanged.
-//! Only the main heap: worker threads' arenas keep small pages (one arena for all threads cost the
-//! torus 1.3 s of lock contention while unfolding). Call after keep_freed_memory_for_reuse. Returns false
-//! when no range was advised (not glibc, no heap growth, or a kernel without huge pages).
+//! Only the main heap: threads keep arenas of their own (one arena for all threads cost the torus 1.3 s of
+//! lock contention while unfolding), see thread_heap_on_huge_pages. Call after keep_freed_memory_for_reuse.
+//! Returns false when no range was advised (not glibc, no heap growth, or a kernel without huge pages).
 bool reserve_heap_on_huge_pages(std::size_t bytes);
+
+//! reserve_heap_on_huge_pages for the calling thread's own arena (its first 64 MiB), for a thread that is
+//! idle until its first job. The CLI's helper thread took 400-570 faults in a torus job, 15 this way;
+//! `unfold local` on the torus, with the main heap's blocks moved above its first 2 MiB boundary as well:
+//! 65-68 -> 60-62 ms wall, peak RSS +2 MiB. Call after keep_freed_memory_for_reuse, once per thread.
+//! Returns false when nothing was advised (not glibc, the thread shares the main arena, or a kernel
+//! without huge pages).
+bool thread_heap_on_huge_pages();
 
 //! Faults in `bytes` of the calling thread's heap now, for a thread that is idle until its first job: the
 //! block is allocated, a byte of each page written, and freed for the job to reuse (call after

@@ -1,5 +1,6 @@
 // The executables' malloc settings take effect: a freed block of a few MiB is reused, not unmapped, the
-// reserved heap range asks for huge pages, and a thread that faulted its heap in reuses those pages.
+// reserved heap range asks for huge pages and the next blocks come from them, a thread that faulted its heap
+// in reuses those pages, and a thread's arena can be on huge pages too.
 #include "common/heap_tuning.h"
 
 #include <gtest/gtest.h>
@@ -9,10 +10,14 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
 #include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdint>
 #endif
 
 namespace unfold {
@@ -52,6 +57,17 @@ TEST(HeapTuning, TheReservedHeapAsksForHugePages) {
   EXPECT_NE(flags.find(" hg"), std::string::npos) << flags;  // hg: madvised MADV_HUGEPAGE
 }
 
+TEST(HeapTuning, TheHeapsFreeTopStartsOnAHugePage) {
+  ASSERT_TRUE(keep_freed_memory_for_reuse(std::size_t{1} << 30));
+  if (!reserve_heap_on_huge_pages(std::size_t{64} << 20)) GTEST_SKIP() << "no huge pages on this kernel";
+  // The blocks below the first 2 MiB boundary of the free top would be on small pages: a held block fills
+  // them, unless they are too few to matter (64 KiB).
+  const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  const std::uintptr_t top_start = end - mallinfo2().keepcost;
+  const std::uintptr_t below_boundary = (-top_start) % (std::uintptr_t{2} << 20);
+  EXPECT_LT(below_boundary, std::uintptr_t{64} << 10) << std::hex << top_start;
+}
+
 //! Minor page faults of the calling thread so far.
 long thread_minor_faults() {
   rusage usage{};
@@ -74,12 +90,25 @@ long faults_of_first_block(std::size_t warm, std::size_t bytes) {
   return faults;
 }
 
-//! Whether the kernel backs every anonymous mapping with huge pages (a fresh arena then takes a few faults).
-bool huge_pages_always() {
+//! The kernel's transparent huge page mode: "always", "madvise" or "never" ("" when unknown).
+std::string huge_page_mode() {
   std::ifstream mode("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string line;
   std::getline(mode, line);
-  return line.find("[always]") != std::string::npos;
+  const auto open = line.find('['), close = line.find(']');
+  return open != std::string::npos && close > open ? line.substr(open + 1, close - open - 1) : "";
+}
+
+//! Whether the kernel backs every anonymous mapping with huge pages (a fresh arena then takes a few faults).
+bool huge_pages_always() { return huge_page_mode() == "always"; }
+
+//! The kernel's count of faults that wanted a huge page and got small ones (-1 when unknown).
+long huge_page_fallbacks() {
+  std::ifstream vmstat("/proc/vmstat");
+  std::string key;
+  for (long value = 0; vmstat >> key >> value;)
+    if (key == "thp_fault_fallback") return value;
+  return -1;
 }
 
 TEST(HeapTuning, AWarmedThreadHeapServesItsFirstBlocksWithoutFaults) {
@@ -91,6 +120,32 @@ TEST(HeapTuning, AWarmedThreadHeapServesItsFirstBlocksWithoutFaults) {
   const long warmed = faults_of_first_block(std::size_t{8} << 20, kBlock);
   EXPECT_GE(cold, 500);  // a fresh thread's arena faults its pages in on first touch (1,025 here)
   EXPECT_LE(warmed, cold / 10) << "cold " << cold;  // 0 here
+}
+
+TEST(HeapTuning, AThreadHeapOnHugePagesServesItsFirstBlocksWithFewFaults) {
+  if (huge_page_mode() != "madvise") GTEST_SKIP() << "huge pages are not per range on this kernel";
+  ASSERT_TRUE(keep_freed_memory_for_reuse(std::size_t{1} << 30));
+  // Many small blocks, as a job allocates: the arena grows a little for each, and a 2 MiB page is used only
+  // where the arena already covers it whole.
+  constexpr std::size_t kBlocks = 1024, kBlock = 4000;  // about 1,000 small pages, 2 or 3 huge ones
+  const long fallbacks = huge_page_fallbacks();
+  bool advised = false;
+  long faults = 0;
+  std::thread thread([&] {
+    advised = thread_heap_on_huge_pages();
+    const long before = thread_minor_faults();
+    std::vector<char*> blocks;
+    for (std::size_t k = 0; k < kBlocks; ++k) {
+      blocks.push_back(static_cast<char*>(std::malloc(kBlock)));
+      if (blocks.back()) static_cast<volatile char*>(blocks.back())[kBlock - 1] = 1;  // must happen
+    }
+    faults = thread_minor_faults() - before;
+    for (char* block : blocks) std::free(block);
+  });
+  thread.join();
+  ASSERT_TRUE(advised);
+  if (huge_page_fallbacks() != fallbacks) GTEST_SKIP() << "the kernel had no free huge page";
+  EXPECT_LE(faults, 16);  // 1 here; 511 without the held block, 1,008 without the advice
 }
 #endif
 
