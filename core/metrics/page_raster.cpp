@@ -29,16 +29,25 @@ struct Edge {
   double at(double x, double y) const { return a * x + b * y + c; }
 };
 
-std::array<Edge, 3> edges_of(const TexelTriangle& t) {
+//! The triangle's edges, and where each crosses a row: a x + k = 0 at x = -k * inverse_a. An edge nearly
+//! parallel to the rows has inverse_a 0 and bounds no row (its quotient would be inexact).
+struct Edges {
   std::array<Edge, 3> e;
+  std::array<double, 3> inverse_a;
+};
+
+Edges edges_of(const TexelTriangle& t) {
+  Edges out;
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector2d& p = t.p[k];
     const Eigen::Vector2d& q = t.p[(k + 1) % 3];
-    e[k].a = -(q.y() - p.y());
-    e[k].b = q.x() - p.x();
-    e[k].c = -(e[k].a * p.x() + e[k].b * p.y());
+    Edge& e = out.e[k];
+    e.a = -(q.y() - p.y());
+    e.b = q.x() - p.x();
+    e.c = -(e.a * p.x() + e.b * p.y());
+    out.inverse_a[k] = std::abs(e.a) >= 1e-6 * std::abs(e.b) ? 1.0 / e.a : 0.0;
   }
-  return e;
+  return out;
 }
 
 //! The triangle's texel-space corners on its page, or false when it has no (finite, non-zero) area.
@@ -65,14 +74,14 @@ Box clip(double minx, double miny, double maxx, double maxy, int r) {
 }
 
 //! The texels of [x0, x1] on a row where every edge's a x + k >= 0 might hold: a thin triangle's row is a
-//! short stretch of its bounding box. Widened by a texel against rounding; an edge nearly parallel to the
-//! row bounds nothing (its quotient would be inexact).
-std::pair<int, int> row_span(const std::array<Edge, 3>& e, const std::array<double, 3>& k, int x0, int x1) {
+//! short stretch of its bounding box. Widened by a texel against rounding (of the crossing, and of the
+//! reciprocal that stands in for a division).
+inline std::pair<int, int> row_span(const Edges& edges, const std::array<double, 3>& k, int x0, int x1) {
   double lo = x0, hi = x1;
   for (int i = 0; i < 3; ++i) {
-    if (!(std::abs(e[i].a) >= 1e-6 * std::abs(e[i].b))) continue;
-    const double x = -k[i] / e[i].a;
-    if (e[i].a > 0)
+    if (edges.inverse_a[i] == 0.0) continue;
+    const double x = -k[i] * edges.inverse_a[i];
+    if (edges.e[i].a > 0)
       lo = std::max(lo, x - 1.0);
     else
       hi = std::min(hi, x + 1.0);
@@ -85,9 +94,9 @@ std::pair<int, int> row_span(const std::array<Edge, 3>& e, const std::array<doub
 //! test is monotone in x even in floating point (a product and sums rounded monotonically), so the texels
 //! that pass are one run, and only its ends need the test.
 template <class Test>
-std::pair<int, int> exact_run(const std::array<Edge, 3>& e, const std::array<double, 3>& k, int x0, int x1,
+std::pair<int, int> exact_run(const Edges& edges, const std::array<double, 3>& k, int x0, int x1,
                               const Test& holds) {
-  auto [a, b] = row_span(e, k, x0, x1);
+  auto [a, b] = row_span(edges, k, x0, x1);
   while (a <= b && !holds(a)) ++a;
   while (b >= a && !holds(b)) --b;
   return {a, b};
@@ -141,14 +150,15 @@ class PageGrid {
   //! Centers inside the closed triangle on `rows` (uvjudge uses a top-left rule; a grid counts a shared
   //! center once).
   void cover_centers(const TexelTriangle& t, Rows rows, BandTally& tally) {
-    const auto e = edges_of(t);
+    const Edges edges = edges_of(t);
+    const std::array<Edge, 3>& e = edges.e;
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 0.5, lo.y() - 0.5, hi.x() - 0.5, hi.y() - 0.5, r_);
     for (int y = std::max(b.y0, rows.lo); y <= std::min(b.y1, rows.hi); ++y) {
       const double qy = y + 0.5;
       std::array<double, 3> k;  // edge value at texel x: a x + k
       for (int i = 0; i < 3; ++i) k[i] = 0.5 * e[i].a + e[i].b * qy + e[i].c;
-      const auto [x0, x1] = exact_run(e, k, b.x0, b.x1, [&](int x) {
+      const auto [x0, x1] = exact_run(edges, k, b.x0, b.x1, [&](int x) {
         const double qx = x + 0.5;
         return e[0].at(qx, qy) >= 0 && e[1].at(qx, qy) >= 0 && e[2].at(qx, qy) >= 0;
       });
@@ -163,7 +173,8 @@ class PageGrid {
   //! Texels on `rows` whose closed square the closed triangle touches (separating axes: the box, then the
   //! 3 edges).
   void touch(const TexelTriangle& t, std::uint32_t chart, Rows rows, BandTally& tally) {
-    const auto e = edges_of(t);
+    const Edges edges = edges_of(t);
+    const std::array<Edge, 3>& e = edges.e;
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 1.0, lo.y() - 1.0, hi.x(), hi.y(), r_);
     const double slack = -1e-9 * (t.twice_area + 1);
@@ -171,7 +182,7 @@ class PageGrid {
       std::array<double, 3> k;  // at the square's corner furthest along the edge's inner normal: a x + k
       for (int i = 0; i < 3; ++i)
         k[i] = (e[i].a > 0 ? e[i].a : 0.0) + e[i].b * (y + (e[i].b > 0 ? 1.0 : 0.0)) + e[i].c - slack;
-      const auto [x0, x1] = exact_run(e, k, b.x0, b.x1, [&](int x) {
+      const auto [x0, x1] = exact_run(edges, k, b.x0, b.x1, [&](int x) {
         for (const Edge& edge : e)
           if (edge.at(x + (edge.a > 0 ? 1.0 : 0.0), y + (edge.b > 0 ? 1.0 : 0.0)) < slack) return false;
         return true;
