@@ -24,8 +24,12 @@ std::vector<std::pair<int, int>> widest_rows(const std::vector<int>& longest, in
   std::vector<std::pair<int, int>> out;
   for (int y = 0; y < static_cast<int>(longest.size()); ++y)
     if (longest[y] >= cut) out.emplace_back(y, longest[y]);
-  std::stable_sort(out.begin(), out.end(), [](const auto& p, const auto& q) { return p.second > q.second; });
-  out.resize(std::min(out.size(), kWidestRows));
+  // Rows go in by row, so ties by row are the stable order; only the first kWidestRows are needed.
+  const auto kept = out.begin() + static_cast<std::ptrdiff_t>(std::min(out.size(), kWidestRows));
+  std::partial_sort(out.begin(), kept, out.end(), [](const auto& p, const auto& q) {
+    return p.second != q.second ? p.second > q.second : p.first < q.first;
+  });
+  out.erase(kept, out.end());
   return out;
 }
 
