@@ -196,14 +196,13 @@ class PageGrid {
   //! Threads searching other rows share `best`, so that a close pair one of them finds narrows every search;
   //! the result is the same: the closest pair is found from its row with any `best` above its distance.
   void closest_pair(std::atomic<int>& best, Rows rows) const {
+    std::vector<std::uint8_t> boundary(static_cast<std::size_t>(r_));
     for (int y = rows.lo; y <= rows.hi; ++y) {
       const int known = best.load(std::memory_order_relaxed);
       int found = known;
-      for (int x = 0; x < r_; ++x) {
-        const std::uint32_t c = owner_[index(x, y)];
-        if (c == kNone || !on_boundary(x, y, c)) continue;
-        found = std::min(found, search_from(x, y, c, found));
-      }
+      mark_boundary(y, boundary.data());
+      for (int x = 0; x < r_; ++x)
+        if (boundary[x]) found = std::min(found, search_from(x, y, owner_[index(x, y)], found));
       for (int seen = known; found < seen && !best.compare_exchange_weak(seen, found);) {
       }
     }
@@ -233,15 +232,25 @@ class PageGrid {
     tally.saw(chart);
   }
 
-  //! A texel with a 4-neighbour outside its chart: the closest pair of two charts is made of such texels.
-  bool on_boundary(int x, int y, std::uint32_t c) const {
-    const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
-    for (int k = 0; k < 4; ++k) {
-      const int nx = x + dx[k], ny = y + dy[k];
-      if (nx < 0 || ny < 0 || nx >= r_ || ny >= r_) continue;
-      if (owner_[index(nx, ny)] != c) return true;
+  //! Marks the texels of row y that some chart owns and that have a 4-neighbour outside it (a neighbour off
+  //! the page does not count): the closest pair of two charts is made of such texels. Branch-free over the
+  //! row, so that it vectorizes: most texels are inside a chart or empty.
+  void mark_boundary(int y, std::uint8_t* boundary) const {
+    const std::uint32_t* row = owner_.get() + index(0, y);
+    const std::uint32_t* below = y > 0 ? row - r_ : row;  // off the page: the row itself, never different
+    const std::uint32_t* above = y + 1 < r_ ? row + r_ : row;
+    auto at = [&](int x, std::uint32_t left, std::uint32_t right) {
+      const std::uint32_t c = row[x];
+      return static_cast<std::uint8_t>((c != kNone) &
+                                       ((left != c) | (right != c) | (below[x] != c) | (above[x] != c)));
+    };
+    if (r_ == 1) {
+      boundary[0] = at(0, row[0], row[0]);
+      return;
     }
-    return false;
+    boundary[0] = at(0, row[0], row[1]);
+    for (int x = 1; x + 1 < r_; ++x) boundary[x] = at(x, row[x - 1], row[x + 1]);
+    boundary[r_ - 1] = at(r_ - 1, row[r_ - 2], row[r_ - 1]);
   }
 
   //! The closest texel of another chart within sqrt(best) (half window: each pair is seen from one side).
