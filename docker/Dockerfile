@@ -5,9 +5,12 @@ COPY . .
 RUN bash scripts/install-deps.sh && bash scripts/build.sh -DUNFOLD_BUILD_TESTS=OFF
 
 FROM debian:bookworm-slim
+# The shared libraries the three executables load (ldd, then dpkg -S; Draco, tinygltf and CHOLMOD are linked
+# in statically), OpenBLAS for the BLAS and LAPACK that core/param/lazy_blas.cpp opens on first use, and
+# curl for the health check.
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libcpp-httplib0.11 libdraco7 libtinygltf2d libcholmod3 libopenblas0-pthread libssl3 zlib1g libbrotli1 libhiredis0.14 curl ca-certificates \
+      libcpp-httplib0.11 libhiredis0.14 libmetis5 libgomp1 libopenblas0-pthread libssl3 zlib1g libbrotli1 libstdc++6 curl ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --create-home --home-dir /var/lib/unfold unfold
 COPY --from=build /src/build/server/unfold-server /src/build/client/unfold /src/build/client/unfold-submit \
