@@ -1,4 +1,4 @@
-add_library(unfold_param STATIC param.cpp lscm.cpp sparse_solver.cpp)
+add_library(unfold_param STATIC param.cpp lscm.cpp sparse_solver.cpp cholmod_factor.cpp)
 add_library(unfold::param ALIAS unfold_param)
 # unfold_suitesparse: CHOLMOD, and UMFPACK for the sparse LU of the non-symmetric fixed-boundary systems
 # (floater's mean-value weights). It brings OpenMP too: CHOLMOD opens OpenMP regions inside large

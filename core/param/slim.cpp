@@ -2,7 +2,6 @@
 
 #include <omp.h>
 
-#include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
@@ -12,6 +11,7 @@
 #include <utility>
 
 #include "param/chart_util.h"
+#include "param/cholmod_factor.h"
 #include "param/local_frames.h"
 #include "param/tutte.h"
 
@@ -26,7 +26,7 @@ constexpr int kMaxHalvings = 60;
 
 //! A CHOLMOD Cholesky factorization whose symbolic analysis is done once for a fixed sparsity pattern and
 //! whose numeric factorization is redone each iteration. Owns its cholmod_common (no state shared between
-//! jobs).
+//! jobs); its BLAS calls take the lock of param/cholmod_factor.h.
 class RefactoringSolver {
  public:
   RefactoringSolver() {
@@ -47,6 +47,7 @@ class RefactoringSolver {
         if (common.status < CHOLMOD_OK) return fail(Errc::internal, "slim: CHOLMOD analysis failed");
         analyzed_ = true;
       }
+      const auto blas = blas_lock(llt_);
       llt_.factorize(lower);
     } catch (const std::exception& e) {
       return fail(Errc::internal, std::string("slim: sparse factorization failed: ") + e.what());
@@ -60,6 +61,7 @@ class RefactoringSolver {
   Result<Eigen::VectorXd> solve(const Eigen::VectorXd& b) {
     Eigen::VectorXd x;
     try {
+      const auto blas = blas_lock(llt_);
       x = llt_.solve(b);
     } catch (const std::exception& e) {
       return fail(Errc::internal, std::string("slim: sparse solve failed: ") + e.what());
@@ -70,7 +72,7 @@ class RefactoringSolver {
   }
 
  private:
-  Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> llt_;
+  Cholmod llt_;
   bool analyzed_ = false;
 };
 

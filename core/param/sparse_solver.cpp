@@ -2,40 +2,11 @@
 
 #include <omp.h>
 
-#include <Eigen/CholmodSupport>
-#include <mutex>
 #include <string>
 
-#include "param/lazy_blas.h"
+#include "param/cholmod_factor.h"
 
 namespace unfold {
-namespace {
-
-// CHOLMOD's supernodal factorization and solve call BLAS. Unless the BLAS may be called from several threads
-// at once (param/lazy_blas.h: a threaded OpenBLAS), supernodal factorizations and solves are serialized
-// process-wide: OpenBLAS's serial build shares its work buffers between threads, and two solves at once (two
-// server jobs, or two charts of one job) corrupt each other's factors and report them "not positive
-// definite" (serialized, a 1.4M-triangle scan lost 0.6 s of 9.4; a 1.4M-triangle torus, whose 24 charts
-// are big, 3.8 s of 11.7). Simplicial factors (no BLAS), ordering and analysis always run concurrently. The
-// mutex is synchronization of a third-party library, not state: no result depends on it.
-std::mutex& blas_mutex() {
-  static std::mutex mutex;
-  return mutex;
-}
-
-//! Eigen's CHOLMOD wrapper, told whether the analysis chose a supernodal factor (the one that calls BLAS).
-class Cholmod : public Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>, Eigen::Lower> {
- public:
-  bool supernodal() const { return m_cholmodFactor != nullptr && m_cholmodFactor->is_super; }
-};
-
-//! The BLAS lock for a supernodal factor when the BLAS needs one, nothing otherwise.
-std::unique_lock<std::mutex> blas_lock(const Cholmod& llt) {
-  if (!llt.supernodal() || blas_allows_concurrent_calls()) return {};
-  return std::unique_lock(blas_mutex());
-}
-
-}  // namespace
 
 struct SparseSpdSolver::Impl {
   Cholmod llt;
@@ -44,8 +15,9 @@ struct SparseSpdSolver::Impl {
 };
 
 SparseSpdSolver::SparseSpdSolver() : impl_(std::make_unique<Impl>()) {
-  // CHOLMOD chooses: simplicial for the many small and middling charts (no BLAS, so no lock, see blas_mutex),
-  // supernodal for the few big ones. Both LL': LDL' would also factor indefinite matrices without a word.
+  // CHOLMOD chooses: simplicial for the many small and middling charts (no BLAS, so no lock:
+  // cholmod_factor.h), supernodal for the few big ones. Both LL': LDL' would also factor indefinite matrices
+  // without a word.
   impl_->llt.setMode(Eigen::CholmodAuto);
   cholmod_common& common = impl_->llt.cholmod();
   common.final_asis = 0;
