@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <utility>
 #endif
 
 namespace unfold {
@@ -65,6 +66,7 @@ bool reserve_heap_on_huge_pages(std::size_t bytes) {
 #endif
 }
 
+#if defined(__GLIBC__) && defined(MADV_HUGEPAGE)
 namespace {
 
 //! The reserved range of the anonymous mapping that holds `at`: it and the anonymous mappings right after it
@@ -92,7 +94,18 @@ std::pair<std::uintptr_t, std::uintptr_t> anonymous_range_of(std::uintptr_t at) 
   return {start, end};
 }
 
+//! Blocks a thread holds for its life, given back to its arena when it ends.
+struct HeldBlocks {
+  void* first_block = nullptr;  //!< the thread's first, which created its arena
+  void* filler = nullptr;       //!< the rest of the arena's first 2 MiB page
+  ~HeldBlocks() {
+    std::free(filler);
+    std::free(first_block);
+  }
+};
+
 }  // namespace
+#endif
 
 bool thread_heap_on_huge_pages() {
 #if defined(__GLIBC__) && defined(MADV_HUGEPAGE)
@@ -101,17 +114,17 @@ bool thread_heap_on_huge_pages() {
   // whole 64 MiB range is read-write from the start, so every 2 MiB page of it can be used, except the
   // first: the arena's header is written at once, which maps that one in small pages. A block held for the
   // thread's life fills the rest of it (untouched pages cost no memory), so the next blocks come from above.
-  static thread_local void* held[2] = {nullptr, nullptr};
-  if (held[0]) return false;
-  held[0] = std::malloc(64);
-  if (!held[0]) return false;
-  const auto at = reinterpret_cast<std::uintptr_t>(held[0]);
+  static thread_local HeldBlocks held;
+  if (held.first_block) return false;
+  held.first_block = std::malloc(64);
+  if (!held.first_block) return false;
+  const auto at = reinterpret_cast<std::uintptr_t>(held.first_block);
   const auto [start, end] = anonymous_range_of(at);
   const std::uintptr_t first = (at + kHugePage - 1) & ~(kHugePage - 1);
   if (start == 0 || end <= first + kHugePage) return false;
   if (madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE) != 0) return false;
   constexpr std::uintptr_t kSlack = 256;  // chunk headers and alignment
-  if (first - at > kSlack) held[1] = std::malloc(first - at - kSlack);
+  if (first - at > kSlack) held.filler = std::malloc(first - at - kSlack);
   return true;
 #else
   return false;

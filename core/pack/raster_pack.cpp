@@ -575,10 +575,12 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
     const double scale = challenge_scale(searched->scale / p.resolution, options.resolution);
     auto challenger = first_fitting(p, orders, scale, cache, run);
     if (!challenger) return std::unexpected(challenger.error());
-    if (*challenger)
-      best = std::move(**challenger), step = 1;
-    else
+    if (*challenger) {
+      best = std::move(**challenger);
+      step = 1;
+    } else {
       failed_challenge = scale;
+    }
   }
   if (!best) {
     p.order = orders[0];
