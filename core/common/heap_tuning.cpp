@@ -19,6 +19,14 @@ namespace unfold {
 namespace {
 
 constexpr int kTopPad = 256 << 20;  //!< the heap grows this much beyond a request
+#if defined(__GLIBC__) && defined(MADV_HUGEPAGE)
+constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+
+//! The first 2 MiB boundary at or above `at`.
+constexpr std::uintptr_t huge_page_above(std::uintptr_t at) {
+  return (at + kHugePage - 1) & ~(kHugePage - 1);
+}
+#endif
 
 }  // namespace
 
@@ -43,11 +51,10 @@ bool reserve_heap_on_huge_pages(std::size_t bytes) {
   if (probe) static_cast<volatile char*>(probe)[0] = 0;  // used, so that the pair is not optimized away
   std::free(probe);
   if (mallopt(M_TOP_PAD, kTopPad) != 1) return false;
-  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
   const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
   const std::uintptr_t top = mallinfo2().keepcost;  // the free chunk at the heap's top
   const std::uintptr_t top_start = end - std::min(top, end);
-  const std::uintptr_t first = (top_start + kHugePage - 1) & ~(kHugePage - 1);
+  const std::uintptr_t first = huge_page_above(top_start);
   if (end <= first) return false;
   if (madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE) != 0) return false;
   // The free top below `first` (up to 2 MiB, by where the heap starts) would serve the next blocks on small
@@ -109,7 +116,6 @@ struct HeldBlocks {
 
 bool thread_heap_on_huge_pages() {
 #if defined(__GLIBC__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
   // A thread's first block creates its arena. With the top pad of keep_freed_memory_for_reuse the arena's
   // whole 64 MiB range is read-write from the start, so every 2 MiB page of it can be used, except the
   // first: the arena's header is written at once, which maps that one in small pages. A block held for the
@@ -120,7 +126,7 @@ bool thread_heap_on_huge_pages() {
   if (!held.first_block) return false;
   const auto at = reinterpret_cast<std::uintptr_t>(held.first_block);
   const auto [start, end] = anonymous_range_of(at);
-  const std::uintptr_t first = (at + kHugePage - 1) & ~(kHugePage - 1);
+  const std::uintptr_t first = huge_page_above(at);
   if (start == 0 || end <= first + kHugePage) return false;
   if (madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE) != 0) return false;
   constexpr std::uintptr_t kSlack = 256;  // chunk headers and alignment

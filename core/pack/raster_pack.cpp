@@ -563,7 +563,6 @@ Result<PackResult> raster_pack(const std::vector<PackChart>& charts, const PackO
   orders[0] = p.order;  // ChartOrder::box
   order_charts(p, ChartOrder::area);
   orders[1] = p.order;
-  p.order = orders[0];
   const int challenges = !challenged ? 0 : charts.size() > kManyChallengesCharts ? 1 : kMaxChallenges;
   std::optional<PackResult> best;
   int step = 0;
