@@ -105,11 +105,13 @@ int Coverage::next_by_runs(const RotatedMask& m, int& hint, int x, int y, int st
   return x;
 }
 
-std::optional<Spot> Coverage::find(const RotatedMask& m, int lo, int hi, int step, int max_top) const {
+template <class Bound>
+std::optional<Spot> Coverage::find_below(const RotatedMask& m, int lo, int hi, int step,
+                                         const Bound& max_top) const {
   const Bitmap& bits = m.mask.bits;
   const int w = bits.width(), h = bits.height();
   int hint = 0;
-  for (int y = align_up(lo, step); y + h - 1 <= hi && y + h <= max_top; y += step) {
+  for (int y = align_up(lo, step); y + h - 1 <= hi && y + h <= max_top(); y += step) {
     if (!rows_can_hold(m, y)) continue;
     for (int x = align_up(lo, step); x + w - 1 <= hi;) {
       const int next = next_by_runs(m, hint, x, y, step);
@@ -118,6 +120,15 @@ std::optional<Spot> Coverage::find(const RotatedMask& m, int lo, int hi, int ste
     }
   }
   return std::nullopt;
+}
+
+std::optional<Spot> Coverage::find(const RotatedMask& m, int lo, int hi, int step, int max_top) const {
+  return find_below(m, lo, hi, step, [max_top] { return max_top; });
+}
+
+std::optional<Spot> Coverage::find(const RotatedMask& m, int lo, int hi, int step,
+                                   const std::atomic<int>& max_top) const {
+  return find_below(m, lo, hi, step, [&max_top] { return max_top.load(std::memory_order_relaxed); });
 }
 
 }  // namespace unfold

@@ -2,6 +2,7 @@
 //! The raster packer's atlas: a coverage bitmap of placed (dilated) chart masks. A search for a free spot
 //! jumps over occupied stretches a 64-bit word at a time, and skips rows too full for the mask's widest runs.
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <utility>
@@ -52,6 +53,10 @@ class Coverage {
   //! The lowest, then leftmost origin for `m` in [lo, hi]^2 with y + height <= max_top, origins on
   //! multiples of `step`.
   std::optional<Spot> find(const RotatedMask& m, int lo, int hi, int step, int max_top) const;
+  //! The same, with a bound that other searches may lower while this one runs: it is read at every row, so a
+  //! search stops as soon as it cannot beat what another found.
+  std::optional<Spot> find(const RotatedMask& m, int lo, int hi, int step,
+                           const std::atomic<int>& max_top) const;
 
   //! ORs in a mask dilated by the gap (its origin gap texels below and left of the mask's own).
   void place(const Bitmap& dilated, int x, int y);
@@ -67,6 +72,8 @@ class Coverage {
   //! The smallest origin >= x (on `step`) that run `hint` and then every other run might fit at, or x itself
   //! when every run lands on clear texels at x (the mask fits there). `hint` becomes the run that failed.
   int next_by_runs(const RotatedMask& m, int& hint, int x, int y, int step) const;
+  template <class Bound>
+  std::optional<Spot> find_below(const RotatedMask& m, int lo, int hi, int step, const Bound& max_top) const;
 };
 
 }  // namespace unfold

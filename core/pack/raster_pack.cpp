@@ -211,11 +211,10 @@ Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& cov
       if (lo + p.heights[c][r] * scale - 1.0 > lowest_top.load()) return;
       const RotatedMask& m = cached_mask(p, c, r, scale, cached[r])->mask;
       if (m.mask.bits.width() == 0) return;
-      const int bound = lowest_top.load();
-      auto spot = coverage.find(m, lo, hi, p.step, bound == std::numeric_limits<int>::max() ? 1 << 30 : bound);
+      auto spot = coverage.find(m, lo, hi, p.step, lowest_top);
       if (!spot) return;
       const int top = spot->y + m.mask.bits.height();
-      if (top > bound) return;
+      if (top > lowest_top.load()) return;
       for (int seen = lowest_top.load(); top < seen && !lowest_top.compare_exchange_weak(seen, top);) {
       }
       candidates[r] = Candidate{Spot{static_cast<int>(r), spot->x, spot->y}, cached[r], top};

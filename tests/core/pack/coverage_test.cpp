@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -52,9 +54,14 @@ TEST(Coverage, FindsWhatABruteForceScanFinds) {
       const auto expected = brute_force(atlas, m, gap, lo, hi, step);
       const auto found = coverage.find(m, lo, hi, step, 1 << 30);
       ASSERT_EQ(found.has_value(), expected.has_value()) << "chart " << k;
+      const std::atomic<int> unbounded{std::numeric_limits<int>::max()};
+      const auto found_shared = coverage.find(m, lo, hi, step, unbounded);  // the overload best_turn uses
+      ASSERT_EQ(found_shared.has_value(), expected.has_value()) << "chart " << k;
       if (!found) continue;
       EXPECT_EQ(found->x, expected->x) << "chart " << k;
       EXPECT_EQ(found->y, expected->y) << "chart " << k;
+      EXPECT_EQ(found_shared->x, expected->x) << "chart " << k;
+      EXPECT_EQ(found_shared->y, expected->y) << "chart " << k;
       const Bitmap dilated = m.mask.bits.dilated(gap);
       coverage.place(dilated, found->x, found->y);
       atlas.blit(dilated, found->x, found->y);
@@ -69,6 +76,9 @@ TEST(Coverage, MaxTopBoundsTheSearch) {
   const RotatedMask m = describe_mask(0.0, blob(10, 10, 0));
   ASSERT_TRUE(coverage.find(m, 1, 62, 1, 11).has_value());
   EXPECT_FALSE(coverage.find(m, 1, 62, 1, 10).has_value());
+  const std::atomic<int> reachable{11}, too_low{10};
+  EXPECT_TRUE(coverage.find(m, 1, 62, 1, reachable).has_value());
+  EXPECT_FALSE(coverage.find(m, 1, 62, 1, too_low).has_value());
 }
 
 TEST(Coverage, RunsAreEveryRunOfEveryRowLongestFirst) {
