@@ -108,7 +108,10 @@ std::vector<double> rotations_of(const PackChart& chart, PackRotation mode, doub
   for (double turn : out) boxes.emplace_back(turned_box_area(chart, turn), turn);
   std::stable_sort(boxes.begin(), boxes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   out.clear();
-  for (std::size_t k = 0; k < std::min(searched, boxes.size()); ++k) out.push_back(boxes[k].second);
+  for (std::size_t k = 0; k < std::min(searched, boxes.size()); ++k)
+    // An axis-aligned chart's box turn is the first even turn, and its quarter the fifth: a turn tried twice
+    // finds the same spot, which the first one wins.
+    if (std::find(out.begin(), out.end(), boxes[k].second) == out.end()) out.push_back(boxes[k].second);
   return out;
 }
 
