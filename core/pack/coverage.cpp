@@ -76,6 +76,31 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
   return m;
 }
 
+RotatedMask half_turned(const RotatedMask& m, double rotation) {
+  RotatedMask out;
+  out.rotation = rotation;
+  const int w = m.mask.bits.width(), h = m.mask.bits.height();
+  out.mask.bits = Bitmap(w, h);
+  out.mask.shift = Eigen::Vector2d(w, h) - m.mask.shift;  // texel t of m lands on (w, h) - t
+  std::vector<int> longest(h, 0);
+  out.runs.reserve(m.runs.size());
+  for (const MaskRun& r : m.runs) {
+    const MaskRun turned{h - 1 - r.row, w - 1 - r.b, w - 1 - r.a};
+    out.mask.bits.set_run(turned.row, turned.a, turned.b);
+    longest[turned.row] = std::max(longest[turned.row], turned.length());
+    out.runs.push_back(turned);
+  }
+  // m's runs of one length go by row and column, so the reflected ones go the other way round.
+  for (auto from = out.runs.begin(); from != out.runs.end();) {
+    const auto to =
+        std::find_if(from, out.runs.end(), [&](const MaskRun& r) { return r.length() != from->length(); });
+    std::reverse(from, to);
+    from = to;
+  }
+  out.widest_rows = widest_rows(longest, w);
+  return out;
+}
+
 Coverage::Coverage(int resolution, int gap)
     : gap_(gap), width_(resolution + 2 * gap), bits_(width_, width_), free_run_(width_, width_) {}
 

@@ -34,6 +34,12 @@ struct RotatedMask {
 //! The mask with its row runs filled in.
 RotatedMask describe_mask(double rotation, ChartMask mask);
 
+//! A mask of the same chart turned by a further half turn (`rotation`: m's plus pi): m's texels reflected
+//! through its center, with the shift that puts the turned chart on them. It holds the chart as m does, but
+//! a rasterization would shift the chart by a fraction of a texel, so some texels differ. Its runs and widest
+//! rows are describe_mask's of the reflected bits, without rasterizing or scanning.
+RotatedMask half_turned(const RotatedMask& m, double rotation);
+
 //! The multiple of `step` (a power of two) at or above v: with v = lo, the first origin Coverage::find tries,
 //! where any mask that fits goes on an empty atlas.
 inline int align_up(int v, int step) { return (v + step - 1) & ~(step - 1); }

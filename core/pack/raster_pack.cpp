@@ -26,6 +26,7 @@ constexpr int kAnyAngles = 16;           //!< evenly spaced turns considered wit
 constexpr std::size_t kAllTurns = kAnyAngles + 2;  //!< with the minimum-area box angle and its quarter turn
 constexpr std::size_t kSearchedTurns = 4;  //!< of those, the turns with the smallest boxes are searched,
 constexpr std::size_t kAllTurnsCharts = 64;  //!< or all of them when there are at most this many charts
+constexpr std::size_t kOwnMask = ~std::size_t{0};  //!< a turn that is no half turn of an earlier one
 constexpr double kScaleTolerance = 0.005;  //!< bisection stops at this relative gap
 constexpr std::size_t kChallengedCharts = 256;  //!< up to this many charts the order is searched further
 constexpr double kChallengeStep = 0.01;  //!< both orders are tried this much above the best scale...
@@ -115,6 +116,21 @@ std::vector<double> rotations_of(const PackChart& chart, PackRotation mode, doub
   return out;
 }
 
+//! Per turn: the earlier turn (itself no half turn) it is a half turn of, or kOwnMask. The even turns come in
+//! such pairs, and a half turn's mask can be the other's reflected, at a fraction of a rasterization's cost
+//! (the torus: pack 27 -> 22 ms).
+std::vector<std::size_t> half_turns_of(const std::vector<double>& turns) {
+  std::vector<std::size_t> out(turns.size(), kOwnMask);
+  for (std::size_t r = 0; r < turns.size(); ++r)
+    for (std::size_t q = 0; q < r && out[r] == kOwnMask; ++q) {
+      const bool taken = std::find(out.begin(), out.end(), q) != out.end();
+      if (out[q] == kOwnMask && !taken &&
+          std::abs(std::remainder(turns[r] - turns[q] - std::numbers::pi, 2 * std::numbers::pi)) < 1e-9)
+        out[r] = q;
+    }
+  return out;
+}
+
 double triangle_area(const PackChart& chart) {
   double area = 0.0;
   for (const auto& t : chart.triangles) {
@@ -128,11 +144,16 @@ struct Problem {
   const std::vector<PackChart>* charts = nullptr;
   std::vector<std::vector<double>> rotations;  //!< per chart
   std::vector<ChartOutline> outlines;          //!< per chart: rasterized instead of its triangles when usable
+  //! Per chart and turn: the earlier turn it is a half turn of, whose mask it reflects, or kOwnMask.
+  std::vector<std::vector<std::size_t>> half_turn_of;
   std::vector<std::vector<double>> heights;    //!< per chart and turn: the turned chart's height (chart units)
   std::vector<double> box_area, chart_area;    //!< per chart: its minimum-area box's area, its triangles'
   std::vector<std::size_t> order;              //!< by ChartOrder, ties by index
   double area = 0.0;                           //!< total triangle area in chart units
   int resolution = 0, gap = 0, border = 0, step = 1;
+  //! The half-resolution search, which guides the final layout: a half turn there reflects its other turn's
+  //! mask (the full-resolution layout rasterizes every turn).
+  bool coarse = false;
 };
 
 ChartMask chart_mask(const Problem& p, std::size_t c, double rotation, double scale, int max_side) {
@@ -148,16 +169,28 @@ std::array<int, 2> chart_mask_size(const Problem& p, std::size_t c, double rotat
   return mask_size(points, rotation, scale, max_side);
 }
 
-//! Chart c's mask at turn r and `scale`, rasterized and described on first use.
+//! The turn whose rasterization gives the mask of chart c at turn r, and so its size.
+std::size_t rasterized_turn(const Problem& p, std::size_t c, std::size_t r) {
+  return p.half_turn_of[c][r] == kOwnMask || !p.coarse ? r : p.half_turn_of[c][r];
+}
+
+//! Chart c's mask at turn r and `scale`, made on first use: rasterized and described, or for a half turn in
+//! the coarse search, the other turn's mask (made first) reflected. Only the task that tries turn r may call
+//! it: that task tries its other turn too (turn_tasks).
 std::shared_ptr<TurnMask> cached_mask(const Problem& p, std::size_t c, std::size_t r, double scale,
-                                      std::shared_ptr<TurnMask>& cached) {
-  if (!cached) {
+                                      std::vector<std::shared_ptr<TurnMask>>& cached) {
+  if (cached[r]) return cached[r];
+  auto made = std::make_shared<TurnMask>();
+  if (const std::size_t other = p.half_turn_of[c][r]; other != kOwnMask && p.coarse) {
+    const RotatedMask& mask = cached_mask(p, c, other, scale, cached)->mask;
+    if (mask.mask.bits.width() > 0) made->mask = half_turned(mask, p.rotations[c][r]);
+  } else {
     const int side = p.resolution - 2 * p.border;
     ChartMask raster = chart_mask(p, c, p.rotations[c][r], scale, side + 1);
-    cached = std::make_shared<TurnMask>();
-    if (raster.bits.width() > 0) cached->mask = describe_mask(p.rotations[c][r], std::move(raster));
+    if (raster.bits.width() > 0) made->mask = describe_mask(p.rotations[c][r], std::move(raster));
   }
-  return cached;
+  cached[r] = made;
+  return made;
 }
 
 //! One turn of a chart: where its mask goes lowest, when it goes anywhere (top: the mask's top there).
@@ -177,13 +210,14 @@ Result<std::optional<Candidate>> best_turn_on_empty_atlas(const Problem& p, std:
   std::optional<std::size_t> shortest;
   int shortest_height = 0;
   for (std::size_t r = 0; r < p.rotations[c].size(); ++r) {
-    const auto [width, height] = chart_mask_size(p, c, p.rotations[c][r], scale, side + 1);
+    const auto [width, height] =
+        chart_mask_size(p, c, p.rotations[c][rasterized_turn(p, c, r)], scale, side + 1);
     if (width == 0 || origin + width - 1 > hi || origin + height - 1 > hi) continue;  // as Coverage::find
     if (!shortest || height < shortest_height) shortest = r, shortest_height = height;
   }
   if (!shortest) return std::optional<Candidate>{};
   try {
-    std::shared_ptr<TurnMask> mask = cached_mask(p, c, *shortest, scale, cached[*shortest]);
+    std::shared_ptr<TurnMask> mask = cached_mask(p, c, *shortest, scale, cached);
     return std::optional<Candidate>{Candidate{Spot{static_cast<int>(*shortest), origin, origin},
                                               std::move(mask), origin + shortest_height}};
   } catch (const std::exception&) {
@@ -191,38 +225,63 @@ Result<std::optional<Candidate>> best_turn_on_empty_atlas(const Problem& p, std:
   }
 }
 
+//! The turns of chart c as best_turn's tasks: each turn with its half turn, whose mask reflects its own (the
+//! second slot kOwnMask when it has none). The task with `first` comes first, `first` first in it, then the
+//! others by their first turn.
+std::vector<std::array<std::size_t, 2>> turn_tasks(const Problem& p, std::size_t c, std::size_t first) {
+  const std::vector<std::size_t>& half_turn_of = p.half_turn_of[c];
+  const std::size_t turns = half_turn_of.size();
+  std::vector<std::size_t> half_turn(turns, kOwnMask);  // the other way round
+  for (std::size_t r = 0; r < turns; ++r)
+    if (half_turn_of[r] != kOwnMask) half_turn[half_turn_of[r]] = r;
+  if (first >= turns) first = 0;
+  std::vector<std::array<std::size_t, 2>> tasks;
+  tasks.reserve(turns);
+  const std::size_t first_other = half_turn_of[first] != kOwnMask ? half_turn_of[first] : half_turn[first];
+  tasks.push_back({first, first_other});
+  for (std::size_t r = 0; r < turns; ++r)
+    if (r != first && r != first_other && half_turn_of[r] == kOwnMask) tasks.push_back({r, half_turn[r]});
+  return tasks;
+}
+
 //! The best spot of chart c over its turns: the lowest top, then the leftmost, then the first turn. The turns
-//! are tried at once on the run's executor; each skips what cannot beat the lowest top found so far (shared,
-//! so the skipping depends on timing, but it only ever drops turns that lose), and the winner is picked
-//! after all in turn order: the same spot whatever the number of threads.
+//! are tried at once on the run's executor, a turn and its half turn in one task; each turn skips what
+//! cannot beat the lowest top found so far (shared, so the skipping depends on timing, but it only ever drops
+//! turns that lose), and the winner is picked after all in turn order: the same spot whatever the number of
+//! threads.
 Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& coverage, bool empty_atlas,
                                            std::size_t c, double scale, MaskCache& cache, RunContext& run) {
   const int lo = p.border, hi = p.resolution - 1 - p.border;
   const std::size_t turns = p.rotations[c].size();
   std::vector<std::shared_ptr<TurnMask>>& cached = cache.masks[c];
-  cached.resize(turns);  // before the tasks: each fills only its own turn's slot
+  cached.resize(turns);  // before the tasks: each fills only its own turns' slots
   if (empty_atlas) return best_turn_on_empty_atlas(p, c, scale, cached);
   std::vector<Candidate> candidates(turns);
   std::vector<char> failed(turns, 0);
   std::atomic<int> lowest_top{std::numeric_limits<int>::max()};
-  const std::size_t first = cache.last_won[c] < turns ? cache.last_won[c] : 0;
-  run.executor().parallel_for(turns, [&](std::size_t k) {
-    const std::size_t r = k == 0 ? first : k <= first ? k - 1 : k;  // `first`, then the others in order
-    try {  // an executor's task must not throw: out of memory fails this job, not the helper thread
-      // A turn whose mask is taller than the lowest top above the floor cannot beat it (a texel of slack for
-      // the rounding of the mask's own height).
-      if (lo + p.heights[c][r] * scale - 1.0 > lowest_top.load()) return;
-      const RotatedMask& m = cached_mask(p, c, r, scale, cached[r])->mask;
-      if (m.mask.bits.width() == 0) return;
-      auto spot = coverage.find(m, lo, hi, p.step, lowest_top);
-      if (!spot) return;
-      const int top = spot->y + m.mask.bits.height();
-      if (top > lowest_top.load()) return;
-      for (int seen = lowest_top.load(); top < seen && !lowest_top.compare_exchange_weak(seen, top);) {
+  auto try_turn = [&](std::size_t r) {
+    // A turn whose mask is taller than the lowest top above the floor cannot beat it (a texel of slack for
+    // the rounding of the mask's own height).
+    if (lo + p.heights[c][r] * scale - 1.0 > lowest_top.load()) return;
+    const RotatedMask& m = cached_mask(p, c, r, scale, cached)->mask;
+    if (m.mask.bits.width() == 0) return;
+    auto spot = coverage.find(m, lo, hi, p.step, lowest_top);
+    if (!spot) return;
+    const int top = spot->y + m.mask.bits.height();
+    if (top > lowest_top.load()) return;
+    for (int seen = lowest_top.load(); top < seen && !lowest_top.compare_exchange_weak(seen, top);) {
+    }
+    candidates[r] = Candidate{Spot{static_cast<int>(r), spot->x, spot->y}, cached[r], top};
+  };
+  const std::vector<std::array<std::size_t, 2>> tasks = turn_tasks(p, c, cache.last_won[c]);
+  run.executor().parallel_for(tasks.size(), [&](std::size_t k) {
+    for (std::size_t r : tasks[k]) {
+      if (r == kOwnMask) continue;
+      try {  // an executor's task must not throw: out of memory fails this job, not the helper thread
+        try_turn(r);
+      } catch (const std::exception&) {
+        failed[r] = 1;
       }
-      candidates[r] = Candidate{Spot{static_cast<int>(r), spot->x, spot->y}, cached[r], top};
-    } catch (const std::exception&) {
-      failed[r] = 1;
     }
   });
   if (std::find(failed.begin(), failed.end(), 1) != failed.end())
@@ -390,6 +449,7 @@ Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOpt
     p.area += p.chart_area.back();
     p.outlines.push_back(outline_of(charts[c].points, charts[c].triangles));
     p.rotations.push_back(rotations_of(charts[c], options.rotation, box_turn, searched));
+    p.half_turn_of.push_back(half_turns_of(p.rotations.back()));
     p.heights.emplace_back();
     for (double turn : p.rotations.back()) p.heights.back().push_back(turned_height(charts[c], turn));
   }
@@ -500,6 +560,7 @@ Result<ScaleSearch> search_scale_coarsely(const Problem& p, double start, MaskCa
   if (out.coarse) {
     q.resolution = p.resolution / 2, q.gap = (p.gap + 1) / 2, q.border = (p.border + 1) / 2;
     q.step = std::max(1, p.step / 2);
+    q.coarse = true;
   }
   const double factor = static_cast<double>(p.resolution) / q.resolution;
   auto searched = search_scale(q, start / factor, cache, run);

@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -93,6 +95,72 @@ TEST(Coverage, RunsAreEveryRunOfEveryRowLongestFirst) {
   ASSERT_EQ(m.widest_rows.size(), 2u);  // (row, its longest run), longest first
   EXPECT_EQ(m.widest_rows[0], std::pair(0, 5));
   EXPECT_EQ(m.widest_rows[1], std::pair(1, 1));
+}
+
+// A half turn reflects the mask's texels through its center; its runs and widest rows must be what
+// describe_mask finds on the reflected bits, in the same order.
+TEST(Coverage, AHalfTurnIsTheReflectedMaskDescribed) {
+  std::uint64_t state = 5;
+  for (int k = 0; k < 30; ++k) {
+    ChartMask mask;
+    const int w = 1 + k * 9, h = 1 + k * 5;
+    mask.bits = Bitmap(w, h);
+    mask.shift = Eigen::Vector2d(0.25 * k, 0.5);
+    for (int y = 0; y < h; ++y)
+      for (int runs = 0; runs < 3; ++runs) {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        const int a = static_cast<int>((state >> 33) % w), length = 1 + static_cast<int>((state >> 45) % 4);
+        mask.bits.set_run(y, a, a + length - 1);  // ties of length on a row and across rows
+      }
+    ChartMask reflected;
+    reflected.bits = Bitmap(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (mask.bits.get(x, y)) reflected.bits.set(w - 1 - x, h - 1 - y);
+    const RotatedMask turned = half_turned(describe_mask(0.5, mask), 0.5 + std::numbers::pi);
+    const RotatedMask expected = describe_mask(0.5 + std::numbers::pi, reflected);
+    EXPECT_EQ(turned.rotation, expected.rotation);
+    EXPECT_EQ(turned.mask.shift, Eigen::Vector2d(w, h) - mask.shift);
+    ASSERT_EQ(turned.mask.bits.width(), w);
+    ASSERT_EQ(turned.mask.bits.height(), h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        ASSERT_EQ(turned.mask.bits.get(x, y), reflected.bits.get(x, y)) << x << ", " << y;
+    ASSERT_EQ(turned.runs.size(), expected.runs.size());
+    for (std::size_t i = 0; i < turned.runs.size(); ++i) {
+      EXPECT_EQ(turned.runs[i].row, expected.runs[i].row) << "run " << i;
+      EXPECT_EQ(turned.runs[i].a, expected.runs[i].a) << "run " << i;
+      EXPECT_EQ(turned.runs[i].b, expected.runs[i].b) << "run " << i;
+    }
+    EXPECT_EQ(turned.widest_rows, expected.widest_rows) << "mask " << w << " x " << h;
+  }
+}
+
+// The half-turned mask must hold the chart turned by the further half turn and placed by its shift, as
+// Placement::apply places it: every point of every triangle lands on a set texel.
+TEST(Coverage, AHalfTurnedMaskHoldsTheHalfTurnedChart) {
+  const std::vector<Eigen::Vector2d> points = {{0, 0}, {1, 0}, {1.3, 0.7}, {0.4, 1.1}, {-0.2, 0.5}};
+  const std::vector<std::array<std::uint32_t, 3>> triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}};
+  for (double turn : {0.0, 0.3, 1.9, 4.0})
+    for (double scale : {7.0, 23.5, 61.25}) {
+      const RotatedMask m = describe_mask(turn, rasterize_chart(points, triangles, turn, scale, 1000));
+      const RotatedMask turned = half_turned(m, turn + std::numbers::pi);
+      const double c = std::cos(turned.rotation), s = std::sin(turned.rotation);
+      std::uint64_t state = 3;
+      for (int k = 0; k < 2000; ++k) {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        double u = static_cast<double>(state >> 40) / (1 << 24);
+        double v = static_cast<double>((state >> 16) & 0xffffff) / (1 << 24);
+        if (u + v > 1) u = 1 - u, v = 1 - v;
+        const auto& t = triangles[k % triangles.size()];
+        const Eigen::Vector2d p =
+            points[t[0]] + u * (points[t[1]] - points[t[0]]) + v * (points[t[2]] - points[t[0]]);
+        const Eigen::Vector2d q = turned_point(p, c, s, scale) + turned.mask.shift;
+        const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y()));
+        ASSERT_TRUE(x >= 0 && y >= 0 && x < turned.mask.bits.width() && y < turned.mask.bits.height());
+        EXPECT_TRUE(turned.mask.bits.get(x, y)) << "turn " << turn << " scale " << scale << " point " << k;
+      }
+    }
 }
 
 // widest_rows keeps 32 rows: on masks with hundreds of rows and many ties it must be the first 32 of all
