@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include "common/int_rounding.h"
+
 namespace unfold::metrics_detail {
 namespace {
 
@@ -87,7 +89,7 @@ inline std::pair<int, int> row_span(const Edges& edges, const std::array<double,
       hi = std::min(hi, x + 1.0);
   }
   if (!(lo <= hi)) return {x0, x0 - 1};
-  return {static_cast<int>(std::ceil(lo)), static_cast<int>(std::floor(hi))};
+  return {ceil_to_int(lo), floor_to_int(hi)};  // inside [x0, x1], so in int's range
 }
 
 //! The texels of a row where `holds` (the exact test) does, from row_span trimmed at both ends: each edge's
@@ -255,7 +257,7 @@ class PageGrid {
 
   //! The closest texel of another chart within sqrt(best) (half window: each pair is seen from one side).
   int search_from(int x, int y, std::uint32_t c, int best) const {
-    const int reach = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(best))));
+    const int reach = ceil_to_int(std::sqrt(static_cast<double>(best)));
     for (int dy = 0; dy <= reach && dy * dy < best; ++dy) {
       const int ny = y + dy;
       if (ny >= r_) break;

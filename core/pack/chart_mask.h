@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "common/int_rounding.h"
 #include "pack/bitmap.h"
 
 namespace unfold {
@@ -20,17 +21,6 @@ struct ChartMask {
   Bitmap bits;
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();  //!< texel coordinates = scale * R(rotation) * uv + shift
 };
-
-//! std::floor and std::ceil to int, exact for values in int's range: baseline x86-64 has no rounding
-//! instruction, and the rasterizers round twice per row of every edge.
-inline int floor_to_int(double v) {
-  const int t = static_cast<int>(v);  // towards zero
-  return t - (v < t);
-}
-inline int ceil_to_int(double v) {
-  const int t = static_cast<int>(v);
-  return t + (v > t);
-}
 
 //! A chart point turned by the angle of cosine c and sine s and scaled: the arithmetic of Placement::apply,
 //! which every mask of a chart and its size use.
