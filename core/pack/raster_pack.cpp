@@ -225,12 +225,13 @@ Result<std::optional<Candidate>> best_turn_on_empty_atlas(const Problem& p, std:
   }
 }
 
-//! The turns of chart c as best_turn's tasks: each turn with its half turn, whose mask reflects its own (the
-//! second slot kOwnMask when it has none). The task with `first` comes first, `first` first in it, then the
-//! others by their first turn.
+//! The turns of chart c as best_turn's tasks: in the coarse search each turn with its half turn, whose mask
+//! reflects its own; the second slot kOwnMask when there is none. The task with `first` comes first, `first`
+//! first in it, then the others by their first turn.
 std::vector<std::array<std::size_t, 2>> turn_tasks(const Problem& p, std::size_t c, std::size_t first) {
-  const std::vector<std::size_t>& half_turn_of = p.half_turn_of[c];
-  const std::size_t turns = half_turn_of.size();
+  const std::size_t turns = p.half_turn_of[c].size();
+  const std::vector<std::size_t> alone(turns, kOwnMask);
+  const std::vector<std::size_t>& half_turn_of = p.coarse ? p.half_turn_of[c] : alone;
   std::vector<std::size_t> half_turn(turns, kOwnMask);  // the other way round
   for (std::size_t r = 0; r < turns; ++r)
     if (half_turn_of[r] != kOwnMask) half_turn[half_turn_of[r]] = r;
@@ -245,10 +246,9 @@ std::vector<std::array<std::size_t, 2>> turn_tasks(const Problem& p, std::size_t
 }
 
 //! The best spot of chart c over its turns: the lowest top, then the leftmost, then the first turn. The turns
-//! are tried at once on the run's executor, a turn and its half turn in one task; each turn skips what
-//! cannot beat the lowest top found so far (shared, so the skipping depends on timing, but it only ever drops
-//! turns that lose), and the winner is picked after all in turn order: the same spot whatever the number of
-//! threads.
+//! are tried at once on the run's executor (turn_tasks); each turn skips what cannot beat the lowest top found
+//! so far (shared, so the skipping depends on timing, but it only ever drops turns that lose), and the winner
+//! is picked after all in turn order: the same spot whatever the number of threads.
 Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& coverage, bool empty_atlas,
                                            std::size_t c, double scale, MaskCache& cache, RunContext& run) {
   const int lo = p.border, hi = p.resolution - 1 - p.border;
