@@ -13,23 +13,24 @@ namespace {
 constexpr std::size_t kWidestRows = 32;  //!< rows_can_hold tests this many rows: a filter, not the test
 
 //! The kWidestRows rows with the longest runs (`longest`, per row, at most `width`), longest first, ties by
-//! row. A histogram of the lengths gives the shortest length that makes the cut, so that only the rows at or
-//! above it are sorted (a mask has hundreds of rows; this was a tenth of the packer's time on small meshes).
+//! row. A histogram of the lengths gives the shortest length that makes the cut, so that only the rows kept
+//! are sorted (a mask has hundreds of rows; this was a tenth of the packer's time on small meshes).
 std::vector<std::pair<int, int>> widest_rows(const std::vector<int>& longest, int width) {
   std::vector<std::size_t> rows_of_length(static_cast<std::size_t>(width) + 1, 0);
   for (int length : longest) ++rows_of_length[length];
   int cut = width;  // lowered while the rows longer than it leave room, never below 1 (empty rows stay out)
-  for (std::size_t longer = 0; cut > 1 && longer + rows_of_length[cut] < kWidestRows;)
-    longer += rows_of_length[cut--];
+  std::size_t longer = 0;  // rows longer than the cut: fewer than kWidestRows
+  while (cut > 1 && longer + rows_of_length[cut] < kWidestRows) longer += rows_of_length[cut--];
+  // Every row longer than the cut, and of those at the cut the lowest that fill up to kWidestRows: a
+  // rectangle's rows all tie, and only its first rows are wanted.
+  std::size_t ties = kWidestRows - longer;
   std::vector<std::pair<int, int>> out;
+  out.reserve(kWidestRows);
   for (int y = 0; y < static_cast<int>(longest.size()); ++y)
-    if (longest[y] >= cut) out.emplace_back(y, longest[y]);
-  // Rows go in by row, so ties by row are the stable order; only the first kWidestRows are needed.
-  const auto kept = out.begin() + static_cast<std::ptrdiff_t>(std::min(out.size(), kWidestRows));
-  std::partial_sort(out.begin(), kept, out.end(), [](const auto& p, const auto& q) {
+    if (longest[y] > cut || (longest[y] == cut && ties > 0 && ties--)) out.emplace_back(y, longest[y]);
+  std::sort(out.begin(), out.end(), [](const auto& p, const auto& q) {
     return p.second != q.second ? p.second > q.second : p.first < q.first;
   });
-  out.erase(kept, out.end());
   return out;
 }
 
