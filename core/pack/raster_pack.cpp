@@ -144,16 +144,15 @@ struct Problem {
   const std::vector<PackChart>* charts = nullptr;
   std::vector<std::vector<double>> rotations;  //!< per chart
   std::vector<ChartOutline> outlines;          //!< per chart: rasterized instead of its triangles when usable
-  //! Per chart and turn: the earlier turn it is a half turn of, whose mask it reflects, or kOwnMask.
+  //! Per chart and turn: the earlier turn it is a half turn of, whose mask it reflects, or kOwnMask. Only
+  //! the half-resolution search, which guides the final layout, pairs turns so; the full-resolution problem
+  //! rasterizes every turn and leaves this empty.
   std::vector<std::vector<std::size_t>> half_turn_of;
   std::vector<std::vector<double>> heights;    //!< per chart and turn: the turned chart's height (chart units)
   std::vector<double> box_area, chart_area;    //!< per chart: its minimum-area box's area, its triangles'
   std::vector<std::size_t> order;              //!< by ChartOrder, ties by index
   double area = 0.0;                           //!< total triangle area in chart units
   int resolution = 0, gap = 0, border = 0, step = 1;
-  //! The half-resolution search, which guides the final layout: a half turn there reflects its other turn's
-  //! mask (the full-resolution layout rasterizes every turn).
-  bool coarse = false;
 };
 
 ChartMask chart_mask(const Problem& p, std::size_t c, double rotation, double scale, int max_side) {
@@ -169,9 +168,15 @@ std::array<int, 2> chart_mask_size(const Problem& p, std::size_t c, double rotat
   return mask_size(points, rotation, scale, max_side);
 }
 
+//! The earlier turn whose mask chart c's turn r reflects, or kOwnMask (always, at full resolution).
+std::size_t half_turn_of(const Problem& p, std::size_t c, std::size_t r) {
+  return p.half_turn_of.empty() ? kOwnMask : p.half_turn_of[c][r];
+}
+
 //! The turn whose rasterization gives the mask of chart c at turn r, and so its size.
 std::size_t rasterized_turn(const Problem& p, std::size_t c, std::size_t r) {
-  return p.half_turn_of[c][r] == kOwnMask || !p.coarse ? r : p.half_turn_of[c][r];
+  const std::size_t other = half_turn_of(p, c, r);
+  return other == kOwnMask ? r : other;
 }
 
 //! Chart c's mask at turn r and `scale`, made on first use: rasterized and described, or for a half turn in
@@ -181,7 +186,7 @@ std::shared_ptr<TurnMask> cached_mask(const Problem& p, std::size_t c, std::size
                                       std::vector<std::shared_ptr<TurnMask>>& cached) {
   if (cached[r]) return cached[r];
   auto made = std::make_shared<TurnMask>();
-  if (const std::size_t other = p.half_turn_of[c][r]; other != kOwnMask && p.coarse) {
+  if (const std::size_t other = half_turn_of(p, c, r); other != kOwnMask) {
     const RotatedMask& mask = cached_mask(p, c, other, scale, cached)->mask;
     if (mask.mask.bits.width() > 0) made->mask = half_turned(mask, p.rotations[c][r]);
   } else {
@@ -229,19 +234,19 @@ Result<std::optional<Candidate>> best_turn_on_empty_atlas(const Problem& p, std:
 //! reflects its own; the second slot kOwnMask when there is none. The task with `first` comes first, `first`
 //! first in it, then the others by their first turn.
 std::vector<std::array<std::size_t, 2>> turn_tasks(const Problem& p, std::size_t c, std::size_t first) {
-  const std::size_t turns = p.half_turn_of[c].size();
-  const std::vector<std::size_t> alone(turns, kOwnMask);
-  const std::vector<std::size_t>& half_turn_of = p.coarse ? p.half_turn_of[c] : alone;
+  const std::size_t turns = p.rotations[c].size();
   std::vector<std::size_t> half_turn(turns, kOwnMask);  // the other way round
   for (std::size_t r = 0; r < turns; ++r)
-    if (half_turn_of[r] != kOwnMask) half_turn[half_turn_of[r]] = r;
+    if (const std::size_t other = half_turn_of(p, c, r); other != kOwnMask) half_turn[other] = r;
   if (first >= turns) first = 0;
   std::vector<std::array<std::size_t, 2>> tasks;
   tasks.reserve(turns);
-  const std::size_t first_other = half_turn_of[first] != kOwnMask ? half_turn_of[first] : half_turn[first];
+  const std::size_t first_of = half_turn_of(p, c, first);
+  const std::size_t first_other = first_of != kOwnMask ? first_of : half_turn[first];
   tasks.push_back({first, first_other});
   for (std::size_t r = 0; r < turns; ++r)
-    if (r != first && r != first_other && half_turn_of[r] == kOwnMask) tasks.push_back({r, half_turn[r]});
+    if (r != first && r != first_other && half_turn_of(p, c, r) == kOwnMask)
+      tasks.push_back({r, half_turn[r]});
   return tasks;
 }
 
@@ -449,7 +454,6 @@ Result<Problem> make_problem(const std::vector<PackChart>& charts, const PackOpt
     p.area += p.chart_area.back();
     p.outlines.push_back(outline_of(charts[c].points, charts[c].triangles));
     p.rotations.push_back(rotations_of(charts[c], options.rotation, box_turn, searched));
-    p.half_turn_of.push_back(half_turns_of(p.rotations.back()));
     p.heights.emplace_back();
     for (double turn : p.rotations.back()) p.heights.back().push_back(turned_height(charts[c], turn));
   }
@@ -560,7 +564,7 @@ Result<ScaleSearch> search_scale_coarsely(const Problem& p, double start, MaskCa
   if (out.coarse) {
     q.resolution = p.resolution / 2, q.gap = (p.gap + 1) / 2, q.border = (p.border + 1) / 2;
     q.step = std::max(1, p.step / 2);
-    q.coarse = true;
+    for (const std::vector<double>& turns : q.rotations) q.half_turn_of.push_back(half_turns_of(turns));
   }
   const double factor = static_cast<double>(p.resolution) / q.resolution;
   auto searched = search_scale(q, start / factor, cache, run);
