@@ -8,8 +8,8 @@
 #include <memory>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <span>
-#include <thread>
 #include <vector>
 
 #include "common/int_rounding.h"
@@ -131,32 +131,38 @@ struct BandTally {
   }
 };
 
-//! One page's grids: the centers covered, and the chart that touches each texel. They are allocated, not
-//! filled: each band clears its own rows before its raster, on the raster's threads (the fill of 5 MiB cost
-//! as much as a small page's raster), and a later page reuses them the same way.
-class PageGrid {
+//! Rows a band's closest-pair search reads above its own: a pair is searched below kCap2 squared texels.
+constexpr int kRowsAbove = static_cast<int>(kGutterCap);
+static_assert(kGutterCap == kRowsAbove, "the search's reach is a whole number of rows");
+
+//! The rows of a page that one band's raster and search need: the band's own rows, the row below them and
+//! kRowsAbove rows above (clipped to the page). Each band rasterizes its window on its own thread, in a
+//! buffer the thread reuses: a page-sized grid was 5 MiB at resolution 1024, most of a small job's fresh
+//! memory, and a window fits in a core's cache. A window's rows are rasterized by every band that reads them,
+//! so a texel's owner is the same in each.
+class BandWindow {
  public:
-  explicit PageGrid(int resolution)
-      : r_(resolution),
-        covered_(new std::uint8_t[static_cast<std::size_t>(resolution) * resolution]),
-        owner_(new std::uint32_t[static_cast<std::size_t>(resolution) * resolution]) {}
+  explicit BandWindow(int resolution) : r_(resolution) {}
 
   int resolution() const { return r_; }
 
-  void clear(Rows rows) {
-    const std::size_t from = index(0, rows.lo), to = index(0, rows.hi + 1);
-    std::fill(covered_.get() + from, covered_.get() + to, std::uint8_t{0});
-    std::fill(owner_.get() + from, owner_.get() + to, kNone);
+  //! Clears the window of the band with rows `own`.
+  void reset(Rows own) {
+    own_ = own;
+    lo_ = std::max(0, own.lo - 1), hi_ = std::min(r_ - 1, own.hi + kRowsAbove);
+    const std::size_t rows = static_cast<std::size_t>(hi_ - lo_ + 1), own_rows = own.hi - own.lo + 1;
+    covered_.assign(own_rows * r_, 0);
+    owner_.assign(rows * r_, kNone);
   }
 
-  //! Centers inside the closed triangle on `rows` (uvjudge uses a top-left rule; a grid counts a shared
-  //! center once).
-  void cover_centers(const TexelTriangle& t, Rows rows, BandTally& tally) {
+  //! Centers inside the closed triangle on the band's own rows (uvjudge uses a top-left rule; a grid counts a
+  //! shared center once).
+  void cover_centers(const TexelTriangle& t, BandTally& tally) {
     const Edges edges = edges_of(t);
     const std::array<Edge, 3>& e = edges.e;
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 0.5, lo.y() - 0.5, hi.x() - 0.5, hi.y() - 0.5, r_);
-    for (int y = std::max(b.y0, rows.lo); y <= std::min(b.y1, rows.hi); ++y) {
+    for (int y = std::max(b.y0, own_.lo); y <= std::min(b.y1, own_.hi); ++y) {
       const double qy = y + 0.5;
       std::array<double, 3> k;  // edge value at texel x: a x + k
       for (int i = 0; i < 3; ++i) k[i] = 0.5 * e[i].a + e[i].b * qy + e[i].c;
@@ -164,7 +170,7 @@ class PageGrid {
         const double qx = x + 0.5;
         return e[0].at(qx, qy) >= 0 && e[1].at(qx, qy) >= 0 && e[2].at(qx, qy) >= 0;
       });
-      std::uint8_t* row = covered_.get() + index(0, y);
+      std::uint8_t* row = covered_.data() + static_cast<std::size_t>(y - own_.lo) * r_;
       int fresh = 0;
       for (int x = x0; x <= x1; ++x) fresh += row[x] == 0;
       tally.covered += fresh;
@@ -172,15 +178,15 @@ class PageGrid {
     }
   }
 
-  //! Texels on `rows` whose closed square the closed triangle touches (separating axes: the box, then the
-  //! 3 edges).
-  void touch(const TexelTriangle& t, std::uint32_t chart, Rows rows, BandTally& tally) {
+  //! Texels of the window whose closed square the closed triangle touches (separating axes: the box, then
+  //! the 3 edges).
+  void touch(const TexelTriangle& t, std::uint32_t chart, BandTally& tally) {
     const Edges edges = edges_of(t);
     const std::array<Edge, 3>& e = edges.e;
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 1.0, lo.y() - 1.0, hi.x(), hi.y(), r_);
     const double slack = -1e-9 * (t.twice_area + 1);
-    for (int y = std::max(b.y0, rows.lo); y <= std::min(b.y1, rows.hi); ++y) {
+    for (int y = std::max(b.y0, lo_); y <= std::min(b.y1, hi_); ++y) {
       std::array<double, 3> k;  // at the square's corner furthest along the edge's inner normal: a x + k
       for (int i = 0; i < 3; ++i)
         k[i] = (e[i].a > 0 ? e[i].a : 0.0) + e[i].b * (y + (e[i].b > 0 ? 1.0 : 0.0)) + e[i].c - slack;
@@ -194,17 +200,17 @@ class PageGrid {
   }
 
   //! Lowers `best` (squared texels) to the squared distance of the closest texel centers of two charts with
-  //! the lower one on `rows`, when they are closer. Reads the row below `rows` and sqrt(best) rows above.
-  //! Threads searching other rows share `best`, so that a close pair one of them finds narrows every search;
-  //! the result is the same: the closest pair is found from its row with any `best` above its distance.
-  void closest_pair(std::atomic<int>& best, Rows rows) const {
-    std::vector<std::uint8_t> boundary(static_cast<std::size_t>(r_));
-    for (int y = rows.lo; y <= rows.hi; ++y) {
+  //! the lower one on the band's own rows, when they are closer. Threads searching other bands share
+  //! `best`, so that a close pair one of them finds narrows every search; the result is the same: the
+  //! closest pair is found from its row with any `best` above its distance.
+  void closest_pair(std::atomic<int>& best) {
+    boundary_.resize(static_cast<std::size_t>(r_));
+    for (int y = own_.lo; y <= own_.hi; ++y) {
       const int known = best.load(std::memory_order_relaxed);
       int found = known;
-      mark_boundary(y, boundary.data());
+      mark_boundary(y, boundary_.data());
       for (int x = 0; x < r_; ++x)
-        if (boundary[x]) found = std::min(found, search_from(x, y, owner_[index(x, y)], found));
+        if (boundary_[x]) found = std::min(found, search_from(x, y, owner_[index(x, y)], found));
       for (int seen = known; found < seen && !best.compare_exchange_weak(seen, found);) {
       }
     }
@@ -212,10 +218,14 @@ class PageGrid {
 
  private:
   int r_;
-  std::unique_ptr<std::uint8_t[]> covered_;
-  std::unique_ptr<std::uint32_t[]> owner_;
+  Rows own_;
+  int lo_ = 0, hi_ = -1;               //!< the window's rows on the page
+  std::vector<std::uint8_t> covered_;  //!< the own rows
+  std::vector<std::uint32_t> owner_;   //!< the window's rows
+  std::vector<std::uint8_t> boundary_;
 
-  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * r_ + x; }
+  //! Where texel (x, y) of the page, a row of the window, is in owner_.
+  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y - lo_) * r_ + x; }
 
   static std::pair<Eigen::Vector2d, Eigen::Vector2d> bounds(const TexelTriangle& t) {
     return {t.p[0].cwiseMin(t.p[1]).cwiseMin(t.p[2]), t.p[0].cwiseMax(t.p[1]).cwiseMax(t.p[2])};
@@ -224,7 +234,7 @@ class PageGrid {
   //! Texels [x0, x1] of row y touched by `chart`. A texel another chart touched is a conflict, after which
   //! closest_pair reads no owner, so the last claim may overwrite it.
   void claim_run(int y, int x0, int x1, std::uint32_t chart, BandTally& tally) {
-    std::uint32_t* row = owner_.get() + index(0, y);
+    std::uint32_t* row = owner_.data() + index(0, y);
     int foreign = 0;  // branch-free, so that the loop vectorizes
     for (int x = x0; x <= x1; ++x) {
       foreign |= (row[x] != kNone) & (row[x] != chart);
@@ -238,7 +248,7 @@ class PageGrid {
   //! the page does not count): the closest pair of two charts is made of such texels. Branch-free over the
   //! row, so that it vectorizes: most texels are inside a chart or empty.
   void mark_boundary(int y, std::uint8_t* boundary) const {
-    const std::uint32_t* row = owner_.get() + index(0, y);
+    const std::uint32_t* row = owner_.data() + index(0, y);
     const std::uint32_t* below = y > 0 ? row - r_ : row;  // off the page: the row itself, never different
     const std::uint32_t* above = y + 1 < r_ ? row + r_ : row;
     auto at = [&](int x, std::uint32_t left, std::uint32_t right) {
@@ -260,7 +270,7 @@ class PageGrid {
     const int reach = ceil_to_int(std::sqrt(static_cast<double>(best)));
     for (int dy = 0; dy <= reach && dy * dy < best; ++dy) {
       const int ny = y + dy;
-      if (ny >= r_) break;
+      if (ny > hi_) break;  // the page's last row, or beyond the cap
       for (int dx = dy == 0 ? 1 : -reach; dx <= reach; ++dx) {
         const int d2 = dx * dx + dy * dy, nx = x + dx;
         if (d2 >= best || nx < 0 || nx >= r_) continue;
@@ -272,48 +282,44 @@ class PageGrid {
   }
 };
 
-//! One page's triangles sorted into bands of kBandRows rows, each band rasterized by one task at a time, in
-//! any order and on any thread: a texel's owner is the last chart to claim it in input order (each band
-//! keeps that order), and every figure is a sum, an OR or a minimum, so the grids and the merged tally are
-//! those of one pass over the triangles. A band's closest pair is searched once it and its neighbours are
-//! rasterized, by the same threads: the search reads a row below and kGutterCap rows above.
+//! One page's triangles sorted into bands of kBandRows rows, each band rasterized and searched by one task,
+//! in any order and on any thread: a texel's owner is the last chart to claim it in input order (each band
+//! keeps that order), and every figure is a sum, an OR or a minimum, so the merged tally and the closest
+//! pair are those of one pass over the triangles.
 class PageBands {
  public:
   PageBands(const UvLayout& layout, std::span<const std::uint32_t> chart,
-            std::span<const std::uint32_t> triangles, PageGrid& grid)
-      : layout_(layout), chart_(chart), grid_(grid) {
-    const int r = grid.resolution();
+            std::span<const std::uint32_t> triangles, int resolution)
+      : layout_(layout), chart_(chart), resolution_(resolution) {
+    const int r = resolution;
     for (int y = 0; y < r; y += kBandRows) rows_.push_back({y, std::min(r, y + kBandRows) - 1});
     triangles_.resize(rows_.size());
     for (std::uint32_t t : triangles) {
       TexelTriangle tri;
       if (chart[t] == kNone || !to_texels(layout, t, r, tri)) continue;
-      // The rows cover_centers and touch can reach (touch's box starts a texel lower), clipped like theirs.
+      // The rows cover_centers and touch can reach (touch's box starts a texel lower), clipped like theirs,
+      // and the bands whose windows hold them: from the row below a band to kRowsAbove above it.
       const double lo = std::min({tri.p[0].y(), tri.p[1].y(), tri.p[2].y()}) - 1.0;
       const double hi = std::max({tri.p[0].y(), tri.p[1].y(), tri.p[2].y()});
       const int y0 = std::max(0, static_cast<int>(std::ceil(lo)));
       const int y1 = std::min(r - 1, static_cast<int>(std::floor(hi)));
-      for (int b = y0 / kBandRows; y0 <= y1 && b <= y1 / kBandRows; ++b) triangles_[b].push_back(t);
+      if (y0 > y1) continue;
+      const int first = std::max(0, y0 - kRowsAbove) / kBandRows;
+      const int last = std::min(r - 1, y1 + 1) / kBandRows;
+      for (int b = first; b <= last; ++b) triangles_[b].push_back(t);
     }
     tallies_.resize(rows_.size());
     status_.resize(rows_.size());
-    rastered_ = std::vector<std::atomic<bool>>(rows_.size());
   }
 
   std::size_t size() const { return rows_.size(); }
 
-  //! Claims bands not yet taken and rasterizes them, then claims their closest-pair searches, until none is
-  //! left. A search waits for its neighbours' rasters, which other threads have claimed and are running.
+  //! Claims bands not yet taken and rasterizes and searches each, until none is left.
   void help(const RunContext& run) {
-    for (std::size_t b; (b = next_raster_.fetch_add(1)) < rows_.size();) {
-      raster(b, run);
-      rastered_[b].store(true, std::memory_order_release);
-    }
-    for (std::size_t b; (b = next_pair_.fetch_add(1)) < rows_.size();) {
-      const std::size_t last = std::min(b + 1, rows_.size() - 1);
-      for (std::size_t n = b == 0 ? 0 : b - 1; n <= last; ++n)
-        while (!rastered_[n].load(std::memory_order_acquire)) std::this_thread::yield();
-      search_band(b);
+    std::optional<BandWindow> window;  // made once a band is claimed: a late helper may find none left
+    for (std::size_t b; (b = next_.fetch_add(1)) < rows_.size();) {
+      if (!window) window.emplace(resolution_);
+      band(b, *window, run);
     }
   }
 
@@ -334,55 +340,46 @@ class PageBands {
  private:
   //! Squared distances are searched below this: the page's search from kCap2 and the minimum with an earlier
   //! page's `best` (never above kCap2) give what a search from `best` gives.
-  static constexpr int kCap2 = static_cast<int>(kGutterCap * kGutterCap) + 1;
-  static_assert(kGutterCap + 1 < kBandRows, "a band's search must reach no further than the next band");
+  static constexpr int kCap2 = kRowsAbove * kRowsAbove + 1;
 
   const UvLayout& layout_;
   std::span<const std::uint32_t> chart_;
-  PageGrid& grid_;
+  int resolution_;
   std::vector<Rows> rows_;
-  std::vector<std::vector<std::uint32_t>> triangles_;  //!< per band, in input order
+  std::vector<std::vector<std::uint32_t>> triangles_;  //!< per band, those its window holds, in input order
   std::vector<BandTally> tallies_;
   std::vector<Status> status_;
-  std::vector<std::atomic<bool>> rastered_;
   std::atomic<int> closest_{kCap2};  //!< the closest pair of the bands searched so far (squared texels)
-  std::atomic<std::size_t> next_raster_{0}, next_pair_{0};
+  std::atomic<std::size_t> next_{0};
 
-  //! Rasterizes band b (once; b < size()).
-  void raster(std::size_t b, const RunContext& run) {
+  //! Rasterizes band b's window and searches its closest pairs (once; b < size()). The tally counts the
+  //! band's own centers, and the charts and conflicts of its whole window: both are the page's too. A pair
+  //! needs two charts in the window, and a conflict makes the gutter 0 without one.
+  void band(std::size_t b, BandWindow& window, const RunContext& run) {
     BandTally tally;  // local: the tallies of neighbouring bands share a cache line
-    grid_.clear(rows_[b]);
+    window.reset(rows_[b]);
     const std::vector<std::uint32_t>& triangles = triangles_[b];
     for (std::size_t i = 0; i < triangles.size(); ++i) {
       if (i % 4096 == 0 && !(status_[b] = run.check())) return;
       TexelTriangle tri;
-      to_texels(layout_, triangles[i], grid_.resolution(), tri);
-      grid_.cover_centers(tri, rows_[b], tally);
-      grid_.touch(tri, chart_[triangles[i]], rows_[b], tally);
+      to_texels(layout_, triangles[i], resolution_, tri);
+      window.cover_centers(tri, tally);
+      window.touch(tri, chart_[triangles[i]], tally);
     }
     tallies_[b] = tally;
-  }
-
-  //! Band b's closest pairs, once it and its neighbours are rasterized. A pair has both texels in b and the
-  //! band above: with one chart between them, there is none to search for.
-  void search_band(std::size_t b) {
-    BandTally reach = tallies_[b];
-    if (b + 1 < rows_.size()) reach.merge(tallies_[b + 1]);
-    if (reach.labels < 2 || reach.conflict) return;
-    grid_.closest_pair(closest_, rows_[b]);
+    if (tally.labels >= 2 && !tally.conflict) window.closest_pair(closest_);
   }
 };
 
 }  // namespace
 
 struct PageRaster::State {
-  State(const UvLayout& l, int r) : layout(l), resolution(r), grid(r) {}
+  State(const UvLayout& l, int r) : layout(l), resolution(r) {}
   const UvLayout& layout;
   int resolution;
   std::span<const std::uint32_t> chart;
   std::vector<std::uint32_t> order;     //!< triangles by page, in input order within a page
   std::vector<std::size_t> page_start;  //!< where each page's triangles start in `order`, and the end
-  PageGrid grid;  //!< allocated by the caller's thread, whose heap is warm (a helper's arena may be fresh)
   std::unique_ptr<PageBands> first;  //!< the first page's bands, once start() made them
   std::atomic<bool> started{false};
   std::mutex mutex;
@@ -411,7 +408,7 @@ void PageRaster::start(std::span<const std::uint32_t> chart) {
   s.page_start.push_back(n);
   if (s.page_start.size() > 1) {
     const std::span<const std::uint32_t> page(s.order.data(), s.page_start[1]);
-    s.first = std::make_unique<PageBands>(layout, chart, page, s.grid);
+    s.first = std::make_unique<PageBands>(layout, chart, page, s.resolution);
   }
   {
     std::lock_guard lock(s.mutex);
@@ -452,10 +449,10 @@ Result<RasterFigures> PageRaster::finish(const RunContext& run) {
   bool any_pair = false;
   for (std::size_t p = 0; p + 1 < s.page_start.size(); ++p) {
     std::unique_ptr<PageBands> bands = std::move(s.first);
-    if (p > 0) {  // later pages reuse the grid, one after the other
+    if (p > 0) {
       const std::span<const std::uint32_t> page(s.order.data() + s.page_start[p],
                                                 s.page_start[p + 1] - s.page_start[p]);
-      bands = std::make_unique<PageBands>(s.layout, s.chart, page, s.grid);
+      bands = std::make_unique<PageBands>(s.layout, s.chart, page, s.resolution);
     }
     run.executor().parallel_for(bands->size(), [&](std::size_t) { bands->help(run); });  // whatever is left
     auto page = bands->finish(best, run);

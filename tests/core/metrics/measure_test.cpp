@@ -239,6 +239,45 @@ TEST(MeasureAtlas, RasterFiguresAreTheSameOnAnyNumberOfThreads) {
   }
 }
 
+// Each band of rows rasterizes the rows its gutter search reads above it (metrics/page_raster.cpp): a pair of
+// charts d texels apart across a band's last row is found up to the cap, and capped past it.
+TEST(MeasureAtlas, GutterAcrossBandsOfRows) {
+  const auto cell = fixtures::grid_plane(1, 1);
+  const double r = 1024;
+  // A rectangle of texels [x0, x1] x [y0, y1] at resolution r, as its own chart (apart in 3D by `z`).
+  auto rectangle = [&](double x0, double x1, double y0, double y1, double z) {
+    UvLayout out = mapped(cell, [&](const Eigen::Vector3d& p) {
+      return Eigen::Vector2d((x0 + (x1 - x0) * p.x()) / r, (y0 + (y1 - y0) * p.y()) / r);
+    });
+    for (auto& p : out.positions) p.z() += z;
+    return out;
+  };
+  // The lower chart's top edge at row + 0.5 touches texel row `row`; the upper one's bottom edge, d higher,
+  // touches row + d: their closest texel centers are d apart. Rows 63 and 127 end bands, 100 is inside one.
+  for (int row : {63, 100, 127}) {
+    for (int d : {1, 2, 9, 15, 16, 17}) {
+      const double edge = row + 0.5;
+      const UvLayout layout = concat(rectangle(100.25, 300.25, 10.25, edge, 0),
+                                     rectangle(150.25, 350.25, edge + d, edge + d + 90, 5));
+      for (std::size_t threads : {1u, 2u}) {
+        ThreadPool pool(threads);
+        RunContext run;
+        run.set_executor(&pool);
+        auto m = measure_atlas(layout, {}, run);
+        ASSERT_TRUE(m) << m.error().message;
+        ASSERT_EQ(m->charts, 2u);
+        if (d <= kGutterCap) {
+          EXPECT_EQ(m->gutter_texels, d) << "row " << row << ", " << threads << " threads";
+          EXPECT_FALSE(m->gutter_capped);
+        } else {
+          EXPECT_EQ(m->gutter_texels, kGutterCap) << "row " << row << ", " << threads << " threads";
+          EXPECT_TRUE(m->gutter_capped);
+        }
+      }
+    }
+  }
+}
+
 TEST(MeasureAtlas, CancelledRunStops) {
   RunContext run;
   run.cancel();
