@@ -39,8 +39,9 @@ std::vector<std::pair<int, int>> widest_rows(const std::vector<int>& longest, in
 RotatedMask describe_mask(double rotation, ChartMask mask) {
   RotatedMask m;
   m.rotation = rotation;
-  m.mask = std::move(mask);
-  const Bitmap& bits = m.mask.bits;
+  const Bitmap bits = std::move(mask.bits);
+  m.mask.shift = mask.shift;
+  m.width = bits.width(), m.height = bits.height();
   std::vector<int> longest(bits.height(), 0);
   m.runs.reserve(2 * static_cast<std::size_t>(bits.height()));  // a round chart has one run a row
   for (int y = 0; y < bits.height(); ++y) {
@@ -80,14 +81,13 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
 RotatedMask half_turned(const RotatedMask& m, double rotation) {
   RotatedMask out;
   out.rotation = rotation;
-  const int w = m.mask.bits.width(), h = m.mask.bits.height();
-  out.mask.bits = Bitmap(w, h);
+  const int w = m.width, h = m.height;
+  out.width = w, out.height = h;
   out.mask.shift = Eigen::Vector2d(w, h) - m.mask.shift;  // texel t of m lands on (w, h) - t
   std::vector<int> longest(h, 0);
   out.runs.reserve(m.runs.size());
   for (const MaskRun& r : m.runs) {
     const MaskRun turned{h - 1 - r.row, w - 1 - r.b, w - 1 - r.a};
-    out.mask.bits.set_run(turned.row, turned.a, turned.b);
     longest[turned.row] = std::max(longest[turned.row], turned.length());
     out.runs.push_back(turned);
   }
@@ -99,6 +99,12 @@ RotatedMask half_turned(const RotatedMask& m, double rotation) {
     from = to;
   }
   out.widest_rows = widest_rows(longest, w);
+  return out;
+}
+
+Bitmap RotatedMask::bitmap() const {
+  Bitmap out(width, height);
+  for (const MaskRun& r : runs) out.set_run(r.row, r.a, r.b);
   return out;
 }
 
@@ -134,8 +140,7 @@ int Coverage::next_by_runs(const RotatedMask& m, int& hint, int x, int y, int st
 template <class Bound>
 std::optional<Spot> Coverage::find_below(const RotatedMask& m, int lo, int hi, int step,
                                          const Bound& max_top) const {
-  const Bitmap& bits = m.mask.bits;
-  const int w = bits.width(), h = bits.height();
+  const int w = m.width, h = m.height;
   int hint = 0;
   for (int y = align_up(lo, step); y + h - 1 <= hi && y + h <= max_top(); y += step) {
     if (!rows_can_hold(m, y)) continue;

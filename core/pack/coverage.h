@@ -20,18 +20,24 @@ struct MaskRun {
   int length() const { return b - a + 1; }
 };
 
-//! A chart's mask at one rotation, described by its runs: the mask fits where every run lands on clear texels.
+//! A chart's mask at one rotation, described by its runs: the mask fits where every run lands on clear
+//! texels. The runs are the mask: its bitmap is released once described (a job's masks at one scale were most
+//! of a small job's heap: 3.4 of 6.8 MB on the torus), and bitmap() rebuilds it for the few that are placed.
 struct RotatedMask {
   double rotation = 0.0;
-  ChartMask mask;
+  ChartMask mask;             //!< its shift; `bits` empty
+  int width = 0, height = 0;  //!< the mask's size in texels (0 x 0: the turned chart fits no atlas)
   std::vector<MaskRun> runs;  //!< every run of every row, longest first (ties by row, then column): long
                               //!< runs are the likeliest to collide, so a search tests them first
   //! The mask rows with the longest runs, as (row, its longest run), longest first (ties by row): a few
   //! of them tell most origins that cannot hold the mask.
   std::vector<std::pair<int, int>> widest_rows;
+
+  //! The mask's texels, from its runs.
+  Bitmap bitmap() const;
 };
 
-//! The mask with its row runs filled in.
+//! The mask's runs, widest rows and size (its bitmap released).
 RotatedMask describe_mask(double rotation, ChartMask mask);
 
 //! A mask of the same chart turned by a further half turn (`rotation`: m's plus pi): m's texels reflected

@@ -188,7 +188,7 @@ std::shared_ptr<TurnMask> cached_mask(const Problem& p, std::size_t c, std::size
   auto made = std::make_shared<TurnMask>();
   if (const std::size_t other = half_turn_of(p, c, r); other != kOwnMask) {
     const RotatedMask& mask = cached_mask(p, c, other, scale, cached)->mask;
-    if (mask.mask.bits.width() > 0) made->mask = half_turned(mask, p.rotations[c][r]);
+    if (mask.width > 0) made->mask = half_turned(mask, p.rotations[c][r]);
   } else {
     const int side = p.resolution - 2 * p.border;
     ChartMask raster = chart_mask(p, c, p.rotations[c][r], scale, side + 1);
@@ -269,10 +269,10 @@ Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& cov
     // the rounding of the mask's own height).
     if (lo + p.heights[c][r] * scale - 1.0 > lowest_top.load()) return;
     const RotatedMask& m = cached_mask(p, c, r, scale, cached)->mask;
-    if (m.mask.bits.width() == 0) return;
+    if (m.width == 0) return;
     auto spot = coverage.find(m, lo, hi, p.step, lowest_top);
     if (!spot) return;
-    const int top = spot->y + m.mask.bits.height();
+    const int top = spot->y + m.height;
     if (top > lowest_top.load()) return;
     for (int seen = lowest_top.load(); top < seen && !lowest_top.compare_exchange_weak(seen, top);) {
     }
@@ -322,7 +322,7 @@ Result<std::optional<Layout>> try_scale(const Problem& p, double scale, MaskCach
     }
     Candidate& chosen = **best;
     TurnMask& mask = *chosen.mask;
-    if (!mask.dilated) mask.dilated = mask.mask.mask.bits.dilated(p.gap);
+    if (!mask.dilated) mask.dilated = mask.mask.bitmap().dilated(p.gap);
     coverage.place(*mask.dilated, chosen.spot->x, chosen.spot->y);
     out.top = std::max(out.top, chosen.top);
     out.spots[c] = *chosen.spot;
@@ -470,9 +470,9 @@ struct Page {
   std::int64_t used = 0;
 };
 
-std::int64_t set_texels(const Bitmap& bits) {
+std::int64_t set_texels(const RotatedMask& m) {
   std::int64_t n = 0;
-  for (int y = 0; y < bits.height(); ++y) n += bits.count_row(y);
+  for (const MaskRun& r : m.runs) n += r.length();
   return n;
 }
 
@@ -490,7 +490,7 @@ ChartMasks masks_of(const Problem& p, std::size_t c, double scale) {
     ChartMask raster = chart_mask(p, c, rotation, scale, side + 1);
     if (raster.bits.width() == 0) continue;
     RotatedMask m = describe_mask(rotation, std::move(raster));
-    out.texels.push_back(set_texels(m.mask.bits));
+    out.texels.push_back(set_texels(m));
     out.masks.push_back(std::move(m));
   }
   return out;
@@ -505,10 +505,10 @@ std::optional<std::pair<Spot, std::size_t>> find_on_page(const Problem& p, const
   for (std::size_t r = 0; r < masks.size(); ++r) {
     const RotatedMask& m = masks[r];
     if (chart.texels[r] > std::int64_t{side} * side - page.used) continue;  // too few free texels
-    const int max_top = best ? best->first.y + masks[best->second].mask.bits.height() : 1 << 30;
+    const int max_top = best ? best->first.y + masks[best->second].height : 1 << 30;
     auto spot = page.coverage.find(m, lo, hi, p.step, max_top);
     if (!spot) continue;
-    const int top = spot->y + m.mask.bits.height();
+    const int top = spot->y + m.height;
     if (best && (top > max_top || (top == max_top && spot->x >= best->first.x))) continue;
     best = std::pair<Spot, std::size_t>{Spot{static_cast<int>(r), spot->x, spot->y}, r};
   }
@@ -516,7 +516,7 @@ std::optional<std::pair<Spot, std::size_t>> find_on_page(const Problem& p, const
 }
 
 void place_on_page(const Problem& p, const ChartMasks& chart, std::size_t r, const Spot& spot, Page& page) {
-  page.coverage.place(chart.masks[r].mask.bits.dilated(p.gap), spot.x, spot.y);
+  page.coverage.place(chart.masks[r].bitmap().dilated(p.gap), spot.x, spot.y);
   page.used += chart.texels[r];
 }
 

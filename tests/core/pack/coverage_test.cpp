@@ -31,13 +31,21 @@ ChartMask blob(int w, int h, int notch) {
   return m;
 }
 
-std::optional<Spot> brute_force(const Bitmap& atlas, const RotatedMask& m, int gap, int lo, int hi, int step) {
-  const int w = m.mask.bits.width(), h = m.mask.bits.height();
+bool same_bits(const Bitmap& a, const Bitmap& b) {
+  if (a.width() != b.width() || a.height() != b.height()) return false;
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x)
+      if (a.get(x, y) != b.get(x, y)) return false;
+  return true;
+}
+
+std::optional<Spot> brute_force(const Bitmap& atlas, const Bitmap& mask, int gap, int lo, int hi, int step) {
+  const int w = mask.width(), h = mask.height();
   const int first = (lo + step - 1) / step * step;  // origins on multiples of step
   for (int y = first; y + h - 1 <= hi; y += step)
     for (int x = first; x + w - 1 <= hi; x += step) {
       int row = 0;
-      if (atlas.fits(m.mask.bits, x + gap, y + gap, row)) return Spot{0, x, y};
+      if (atlas.fits(mask, x + gap, y + gap, row)) return Spot{0, x, y};
     }
   return std::nullopt;
 }
@@ -52,8 +60,10 @@ TEST(Coverage, FindsWhatABruteForceScanFinds) {
     for (int k = 0; k < 60; ++k) {
       state = state * 6364136223846793005ull + 1442695040888963407ull;
       const int w = 4 + static_cast<int>((state >> 33) % 30), h = 3 + static_cast<int>((state >> 45) % 25);
-      const RotatedMask m = describe_mask(0.0, blob(w, h, static_cast<int>((state >> 20) % 6)));
-      const auto expected = brute_force(atlas, m, gap, lo, hi, step);
+      const ChartMask shape = blob(w, h, static_cast<int>((state >> 20) % 6));
+      const RotatedMask m = describe_mask(0.0, shape);
+      ASSERT_TRUE(same_bits(m.bitmap(), shape.bits)) << "chart " << k;  // the runs are the mask
+      const auto expected = brute_force(atlas, shape.bits, gap, lo, hi, step);
       const auto found = coverage.find(m, lo, hi, step, 1 << 30);
       ASSERT_EQ(found.has_value(), expected.has_value()) << "chart " << k;
       const std::atomic<int> unbounded{std::numeric_limits<int>::max()};
@@ -64,7 +74,7 @@ TEST(Coverage, FindsWhatABruteForceScanFinds) {
       EXPECT_EQ(found->y, expected->y) << "chart " << k;
       EXPECT_EQ(found_shared->x, expected->x) << "chart " << k;
       EXPECT_EQ(found_shared->y, expected->y) << "chart " << k;
-      const Bitmap dilated = m.mask.bits.dilated(gap);
+      const Bitmap dilated = shape.bits.dilated(gap);
       coverage.place(dilated, found->x, found->y);
       atlas.blit(dilated, found->x, found->y);
       ++placed;
@@ -121,11 +131,9 @@ TEST(Coverage, AHalfTurnIsTheReflectedMaskDescribed) {
     const RotatedMask expected = describe_mask(0.5 + std::numbers::pi, reflected);
     EXPECT_EQ(turned.rotation, expected.rotation);
     EXPECT_EQ(turned.mask.shift, Eigen::Vector2d(w, h) - mask.shift);
-    ASSERT_EQ(turned.mask.bits.width(), w);
-    ASSERT_EQ(turned.mask.bits.height(), h);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x)
-        ASSERT_EQ(turned.mask.bits.get(x, y), reflected.bits.get(x, y)) << x << ", " << y;
+    ASSERT_EQ(turned.width, w);
+    ASSERT_EQ(turned.height, h);
+    EXPECT_TRUE(same_bits(turned.bitmap(), reflected.bits));
     ASSERT_EQ(turned.runs.size(), expected.runs.size());
     for (std::size_t i = 0; i < turned.runs.size(); ++i) {
       EXPECT_EQ(turned.runs[i].row, expected.runs[i].row) << "run " << i;
@@ -145,6 +153,7 @@ TEST(Coverage, AHalfTurnedMaskHoldsTheHalfTurnedChart) {
     for (double scale : {7.0, 23.5, 61.25}) {
       const RotatedMask m = describe_mask(turn, rasterize_chart(points, triangles, turn, scale, 1000));
       const RotatedMask turned = half_turned(m, turn + std::numbers::pi);
+      const Bitmap bits = turned.bitmap();
       const double c = std::cos(turned.rotation), s = std::sin(turned.rotation);
       std::uint64_t state = 3;
       for (int k = 0; k < 2000; ++k) {
@@ -157,8 +166,8 @@ TEST(Coverage, AHalfTurnedMaskHoldsTheHalfTurnedChart) {
             points[t[0]] + u * (points[t[1]] - points[t[0]]) + v * (points[t[2]] - points[t[0]]);
         const Eigen::Vector2d q = turned_point(p, c, s, scale) + turned.mask.shift;
         const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y()));
-        ASSERT_TRUE(x >= 0 && y >= 0 && x < turned.mask.bits.width() && y < turned.mask.bits.height());
-        EXPECT_TRUE(turned.mask.bits.get(x, y)) << "turn " << turn << " scale " << scale << " point " << k;
+        ASSERT_TRUE(x >= 0 && y >= 0 && x < turned.width && y < turned.height);
+        EXPECT_TRUE(bits.get(x, y)) << "turn " << turn << " scale " << scale << " point " << k;
       }
     }
 }
