@@ -31,11 +31,12 @@ struct MetricsOptions {
   bool overlaps = true;    //!< count overlapping triangle pairs (exact test, the costly part)
   bool per_chart = true;   //!< fill AtlasMetrics::chart_metrics
   std::uint64_t max_pair_tests = 50'000'000;  //!< cap on exact overlap tests (uvjudge's default), then a lower bound
-  bool raster = true;      //!< coverage and gutter (a dense texel grid per page; skipped above kMaxRasterResolution)
+  bool raster = true;  //!< coverage and gutter (a texel raster per page; skipped above kMaxRasterResolution)
 };
 
-//! Coverage and gutter keep one 32-bit label per texel of a page: above this resolution they are skipped.
-inline constexpr int kMaxRasterResolution = 4096;
+//! The largest resolution coverage and gutter are computed at: uvjudge's and the contract's. Their raster
+//! holds a window of rows per thread (about 3.3 MB at 8192), not the page.
+inline constexpr int kMaxRasterResolution = 8192;
 //! uvjudge caps the gutter at this many texels.
 inline constexpr double kGutterCap = 16.0;
 

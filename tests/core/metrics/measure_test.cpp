@@ -278,6 +278,28 @@ TEST(MeasureAtlas, GutterAcrossBandsOfRows) {
   }
 }
 
+// Coverage and gutter at the contract's largest resolution, as uvjudge computes them there.
+TEST(MeasureAtlas, RasterFiguresAtTheLargestResolution) {
+  const auto cell = fixtures::grid_plane(1, 1);
+  const double r = kMaxRasterResolution;
+  auto rectangle = [&](double x0, double x1, double y0, double y1, double z) {
+    UvLayout out = mapped(cell, [&](const Eigen::Vector3d& p) {
+      return Eigen::Vector2d((x0 + (x1 - x0) * p.x()) / r, (y0 + (y1 - y0) * p.y()) / r);
+    });
+    for (auto& p : out.positions) p.z() += z;
+    return out;
+  };
+  // Centers x + 0.5 in [1000.25, 5000.25]: 4000 columns; rows 200..3099 and 3105..6104: 2900 and 3000.
+  const UvLayout layout = concat(rectangle(1000.25, 5000.25, 200.25, 3099.75, 0),
+                                 rectangle(1000.25, 5000.25, 3104.75, 6104.75, 5));
+  MetricsOptions options;
+  options.resolution = kMaxRasterResolution;
+  const AtlasMetrics m = measure(layout, options);
+  ASSERT_EQ(m.charts, 2u);
+  EXPECT_EQ(m.covered_texels, 4000u * (2900u + 3000u));
+  EXPECT_EQ(m.gutter_texels, 5.0);  // touched rows 3099 and 3104
+}
+
 TEST(MeasureAtlas, CancelledRunStops) {
   RunContext run;
   run.cancel();
