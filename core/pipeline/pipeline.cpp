@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
+#include <numeric>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "pipeline/atlas_builder.h"
@@ -12,6 +15,12 @@ namespace unfold {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+//! Groups of fewer triangles are built at once when there are at least kTogetherGroups of them. A larger one
+//! keeps every thread busy by itself (FlightHelmet's 20k-triangle primitives pack 1.7x faster on two threads
+//! than on one), and a few groups at once leave threads idle (CesiumMilkTruck's four: 4% slower).
+constexpr std::size_t kAloneTriangles = 8192;
+constexpr std::size_t kTogetherGroups = 8;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -77,30 +86,71 @@ UvLayout group_layout(const Scene& scene, std::span<const PrimitiveAtlas> atlase
   return out;
 }
 
-//! Unfolds every primitive of each atlas group, then packs the group together. One atlas per primitive.
+//! Unfolds every primitive of atlas group g, then packs the group together. One atlas per primitive.
+Status build_group(const Scene& scene, std::span<const std::size_t> group, std::size_t g,
+                   const JobOptions& options, RunContext& run, StageTimes& times,
+                   std::vector<PrimitiveAtlas>& atlases) {
+  std::vector<UnfoldedPrimitive> members;
+  std::vector<std::size_t> index;
+  for (std::size_t p = 0; p < scene.primitives.size(); ++p) {
+    if (group[p] != g) continue;
+    UNFOLD_RETURN_IF_ERROR(run.check());
+    auto unfolded =
+        unfold_primitive(scene.primitives[p].mesh_data, options, run, times, scene.primitives[p].attributes);
+    if (!unfolded) return std::unexpected(unfolded.error());
+    // A primitive alone in its atlas keeps object units (its density is its own); shared atlases use
+    // world units.
+    unfolded->world_scale = options.atlas == AtlasScope::primitive && options.pack.texels_per_unit <= 0
+                                ? 1.0
+                                : scene.primitives[p].world_scale;
+    members.push_back(std::move(*unfolded));
+    index.push_back(p);
+  }
+  auto packed = pack_primitives(members, options, run, times);
+  if (!packed) return std::unexpected(packed.error());
+  for (std::size_t k = 0; k < index.size(); ++k) atlases[index[k]] = std::move((*packed)[k]);
+  return {};
+}
+
+//! The atlas of every primitive, group by group. Many small groups are built at once, the largest first,
+//! each on one thread: a small primitive's unfolding and packing keep two threads busy poorly (KenneyAlien's
+//! 18 primitives: pack 1.13x faster on two threads than on one; built at once, the job is 18% faster). The
+//! others are built alone, in group order, their stages using every thread. Each group's atlas depends on
+//! nothing else, so the result is the same; the first failing group, in group order, fails the job. The
+//! concurrent groups' stage times are summed.
 Result<std::vector<PrimitiveAtlas>> build_atlases(const Scene& scene, std::span<const std::size_t> group,
                                                   const JobOptions& options, RunContext& run, StageTimes& times) {
   std::vector<PrimitiveAtlas> atlases(scene.primitives.size());
   const std::size_t groups = group.empty() ? 0 : *std::max_element(group.begin(), group.end()) + 1;
-  for (std::size_t g = 0; g < groups; ++g) {
-    std::vector<UnfoldedPrimitive> members;
-    std::vector<std::size_t> index;
-    for (std::size_t p = 0; p < scene.primitives.size(); ++p) {
-      if (group[p] != g) continue;
-      UNFOLD_RETURN_IF_ERROR(run.check());
-      auto unfolded = unfold_primitive(scene.primitives[p].mesh_data, options, run, times, scene.primitives[p].attributes);
-      if (!unfolded) return std::unexpected(unfolded.error());
-      // A primitive alone in its atlas keeps object units (its density is its own); shared atlases use world units.
-      unfolded->world_scale = options.atlas == AtlasScope::primitive && options.pack.texels_per_unit <= 0
-                                  ? 1.0
-                                  : scene.primitives[p].world_scale;
-      members.push_back(std::move(*unfolded));
-      index.push_back(p);
+  std::vector<std::size_t> triangles(groups, 0);
+  for (std::size_t p = 0; p < scene.primitives.size(); ++p)
+    triangles[group[p]] += scene.primitives[p].mesh_data.triangles.size();
+  std::vector<std::size_t> together;  // the small groups, largest first
+  for (std::size_t g = 0; g < groups; ++g)
+    if (triangles[g] < kAloneTriangles) together.push_back(g);
+  std::stable_sort(together.begin(), together.end(),
+                   [&](auto a, auto b) { return triangles[a] > triangles[b]; });
+  if (together.size() < kTogetherGroups || run.executor().concurrency() < 2) together.clear();
+  std::vector<char> alone(groups, 1);
+  for (std::size_t g : together) alone[g] = 0;
+  // Every group is built even after one fails, so that the error reported does not depend on the order.
+  std::vector<Status> status(groups);
+  for (std::size_t g = 0; g < groups; ++g)
+    if (alone[g]) status[g] = build_group(scene, group, g, options, run, times, atlases);
+  std::vector<StageTimes> group_times(groups);
+  const RunContext quiet = run.without_progress();
+  run.executor().parallel_for(together.size(), [&](std::size_t k) {
+    const std::size_t g = together[k];
+    RunContext own = quiet;
+    try {
+      status[g] = build_group(scene, group, g, options, own, group_times[g], atlases);
+    } catch (const std::exception& e) {
+      status[g] = fail(Errc::internal, std::string("atlas: ") + e.what());
     }
-    auto packed = pack_primitives(members, options, run, times);
-    if (!packed) return std::unexpected(packed.error());
-    for (std::size_t k = 0; k < index.size(); ++k) atlases[index[k]] = std::move((*packed)[k]);
-  }
+  });
+  for (const Status& s : status) UNFOLD_RETURN_IF_ERROR(s);
+  for (const StageTimes& t : group_times)
+    times.segment += t.segment, times.unfold += t.unfold, times.pack += t.pack;
   return atlases;
 }
 

@@ -1,5 +1,6 @@
-// Charts unfolded in parallel waves: the output bytes and the metrics (timings aside) are the same with no
-// executor, and with pools of 1, 2 and 4 threads, on corpus meshes whose charts the gate splits.
+// Charts unfolded in parallel waves, and small primitives' atlases built at once (KenneyAlien's 18): the
+// output bytes and the metrics (timings aside) are the same with no executor, and with pools of 1, 2 and 4
+// threads, on corpus meshes whose charts the gate splits.
 #include <cctype>
 #include <cstdio>
 
@@ -57,7 +58,8 @@ TEST_P(ParallelUnfold, SameBytesForAnyThreadCount) {
 INSTANTIATE_TEST_SUITE_P(Corpus, ParallelUnfold,
                          testing::Values("assets/Duck.glb", "scans/spot.glb", "assets/CesiumMilkTruck.glb",
                                          "synthetic/torus_genus1.glb", "synthetic/disc_with_holes.glb",
-                                         "assets/WaterBottle.glb", "scans/stanford_bunny.glb"),
+                                         "assets/WaterBottle.glb", "scans/stanford_bunny.glb",
+                                         "assets/KenneyAlien.glb"),
                          [](const auto& info) {
                            std::string name = info.param;
                            for (char& c : name)
