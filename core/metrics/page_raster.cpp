@@ -144,8 +144,6 @@ class BandWindow {
  public:
   explicit BandWindow(int resolution) : r_(resolution) {}
 
-  int resolution() const { return r_; }
-
   //! Clears the window of the band with rows `own`.
   void reset(Rows own) {
     own_ = own;

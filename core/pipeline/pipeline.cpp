@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
-#include <numeric>
 #include <span>
 #include <string>
 #include <vector>
@@ -114,7 +113,7 @@ Status build_group(const Scene& scene, std::span<const std::size_t> group, std::
 
 //! The atlas of every primitive, group by group. Many small groups are built at once, the largest first,
 //! each on one thread: a small primitive's unfolding and packing keep two threads busy poorly (KenneyAlien's
-//! 18 primitives: pack 1.13x faster on two threads than on one; built at once, the job is 18% faster). The
+//! 18 primitives: pack 1.13x faster on two threads than on one; built at once, the job is a fifth faster). The
 //! others are built alone, in group order, their stages using every thread. Each group's atlas depends on
 //! nothing else, so the result is the same; the first failing group, in group order, fails the job. The
 //! concurrent groups' stage times are summed.
