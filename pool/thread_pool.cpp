@@ -51,8 +51,12 @@ void ThreadPool::run_tasks(Batch& batch) {
 }
 
 void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_t)>& task) {
+  if (n < 2 || helpers_.empty()) {  // without taking the helpers: a lone task may use them itself
+    for (std::size_t i = 0; i < n; ++i) task(i);
+    return;
+  }
   std::unique_lock call(call_mutex_, std::try_to_lock);
-  if (!call.owns_lock() || helpers_.empty() || n < 2) {
+  if (!call.owns_lock()) {
     for (std::size_t i = 0; i < n; ++i) task(i);
     return;
   }

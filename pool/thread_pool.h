@@ -18,7 +18,8 @@ namespace unfold {
 //! A fixed set of helper threads that join the calling thread on each parallel_for; tasks are handed out one
 //! index at a time, so long and short tasks balance. A parallel_for issued while another runs on the same pool
 //! (from a task, or from a second thread) runs serially on its caller instead of waiting, so nesting cannot
-//! deadlock and never oversubscribes.
+//! deadlock and never oversubscribes. A parallel_for of one task runs it on the caller without taking the
+//! helpers, so that the task's own parallel_for can have them.
 class ThreadPool final : public Executor {
  public:
   //! `threads` tasks at once, the caller's thread included: starts threads - 1 helpers (none for 0 or 1),

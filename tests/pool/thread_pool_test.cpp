@@ -101,6 +101,23 @@ TEST(ThreadPool, NestedParallelForRunsSeriallyInsteadOfDeadlocking) {
   for (auto& c : counts) EXPECT_EQ(c.load(), 1);
 }
 
+TEST(ThreadPool, ALoneTasksParallelForHasTheHelpers) {
+  // As TwoThreadsRunTwoTasksAtOnce, inside a parallel_for of one task: a pool that held its helpers for the
+  // outer call would run the inner tasks serially, and the first would time out.
+  ThreadPool pool(2);
+  std::atomic<int> started{0};
+  std::atomic<int> met{0};
+  pool.parallel_for(1, [&](std::size_t) {
+    pool.parallel_for(2, [&](std::size_t) {
+      started.fetch_add(1);
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (started.load() < 2 && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+      if (started.load() == 2) met.fetch_add(1);
+    });
+  });
+  EXPECT_EQ(met.load(), 2);
+}
+
 TEST(ThreadPool, ConcurrentCallersShareOnePool) {
   ThreadPool pool(2);
   std::vector<std::atomic<int>> a(500), b(500);
