@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "pack/pack.h"
@@ -107,12 +109,26 @@ Result<std::vector<PrimitiveAtlas>> pack_primitives(std::span<const UnfoldedPrim
                                                     StageTimes& times) {
   const auto start = std::chrono::steady_clock::now();
   run.progress("pack", 0.0);
-  auto packed = pack_members(members, false, options, run);
-  if (!packed) return std::unexpected(packed.error());
   const bool halved =
       std::any_of(members.begin(), members.end(), [](const auto& m) { return m.halved.has_value(); });
+  // With halves, both layouts are packed at once, one per thread: each pack keeps two threads busy poorly
+  // (spur gear: 1.12x faster on two than on one), and neither depends on the other.
+  Result<PackedMembers> packed = fail(Errc::internal, "pack: not run"), tighter = packed;
+  if (!halved) {
+    packed = pack_members(members, false, options, run);
+  } else {
+    const RunContext quiet = run.without_progress();
+    run.executor().parallel_for(2, [&](std::size_t k) {
+      RunContext own = k == 0 ? run : quiet;
+      try {
+        (k == 0 ? packed : tighter) = pack_members(members, k == 1, options, own);
+      } catch (const std::exception& e) {
+        (k == 0 ? packed : tighter) = fail(Errc::internal, std::string("pack: ") + e.what());
+      }
+    });
+  }
+  if (!packed) return std::unexpected(packed.error());
   if (halved) {
-    auto tighter = pack_members(members, true, options, run);
     // Only a stop ends the job here: a layout of halves that fails to pack just loses to the one we have.
     if (!tighter && (tighter.error().code == Errc::cancelled || tighter.error().code == Errc::timeout))
       return std::unexpected(tighter.error());

@@ -6,14 +6,16 @@
 #include <gtest/gtest.h>
 
 #include "pipeline/atlas_builder.h"
+#include "pool/thread_pool.h"
 #include "support/fixtures.h"
 
 namespace unfold {
 namespace {
 
-PrimitiveAtlas atlas_of(const TriangleMesh& mesh) {
+PrimitiveAtlas atlas_of(const TriangleMesh& mesh, Executor* executor = nullptr) {
   JobOptions options;
   RunContext run;
+  run.set_executor(executor);
   StageTimes times;
   auto atlas = build_atlas(mesh, options, run, times);
   EXPECT_TRUE(atlas) << (atlas ? "" : atlas.error().message);
@@ -90,6 +92,20 @@ TEST(PlanarCharts, APlatesTwoSidesAreHalvedWhenTheyPackTighter) {
   EXPECT_GT(uv_area(atlas), 0.62);
   // A cube's sides hold a sixth each: nothing to halve.
   EXPECT_EQ(atlas_of(fixtures::cube(4)).gate.halved, 0u);
+}
+
+// With threads, the layouts with and without halves are packed at once: the same atlas comes out.
+TEST(PlanarCharts, HalvedPlateIsTheSameOnAnyNumberOfThreads) {
+  TriangleMesh plate = fixtures::cube(4);
+  for (Eigen::Vector3d& p : plate.positions) p.z() *= 0.05;
+  const PrimitiveAtlas serial = atlas_of(plate);
+  ASSERT_EQ(serial.gate.halved, 2u);
+  for (std::size_t threads : {2u, 4u}) {
+    ThreadPool pool(threads);
+    const PrimitiveAtlas threaded = atlas_of(plate, &pool);
+    EXPECT_EQ(threaded.gate.charts_final, serial.gate.charts_final) << threads;
+    EXPECT_TRUE(threaded.uv.corner_uv == serial.uv.corner_uv) << threads << " threads";
+  }
 }
 
 }  // namespace
