@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <mutex>
 #include <span>
 #include <string>
 #include <vector>
@@ -137,7 +138,9 @@ Result<std::vector<PrimitiveAtlas>> build_atlases(const Scene& scene, std::span<
   for (std::size_t g = 0; g < groups; ++g)
     if (alone[g]) status[g] = build_group(scene, group, g, options, run, times, atlases);
   std::vector<StageTimes> group_times(groups);
-  const RunContext quiet = run.without_progress();
+  const RunContext quiet = run.without_progress();  // the groups' stages would interleave: the caller reports
+  std::mutex reporting;
+  std::size_t built = 0;
   run.executor().parallel_for(together.size(), [&](std::size_t k) {
     const std::size_t g = together[k];
     RunContext own = quiet;
@@ -146,6 +149,8 @@ Result<std::vector<PrimitiveAtlas>> build_atlases(const Scene& scene, std::span<
     } catch (const std::exception& e) {
       status[g] = fail(Errc::internal, std::string("atlas: ") + e.what());
     }
+    std::lock_guard lock(reporting);  // in order, so that the fraction only grows
+    run.progress("pack", static_cast<double>(++built) / static_cast<double>(together.size()));
   });
   for (const Status& s : status) UNFOLD_RETURN_IF_ERROR(s);
   for (const StageTimes& t : group_times)
