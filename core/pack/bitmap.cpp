@@ -32,12 +32,6 @@ Bitmap::Bitmap(int width, int height)
     : width_(width), height_(height), words_((width + 63) / 64),
       bits_(static_cast<std::size_t>(words_) * std::max(height, 0), 0) {}
 
-int Bitmap::count_row(int y) const {
-  int n = 0;
-  for (int i = 0; i < words_; ++i) n += std::popcount(row(y)[i]);
-  return n;
-}
-
 int Bitmap::longest_clear_run(int y) const {
   const std::uint64_t* r = row(y);
   int best = 0, current = 0;

@@ -34,7 +34,6 @@ class Bitmap {
     for (int i = w0 + 1; i < w1; ++i) r[i] = ~std::uint64_t{0};
     r[w1] |= last;
   }
-  int count_row(int y) const;           //!< set bits of row y
   int longest_clear_run(int y) const;   //!< the longest stretch of clear bits on row y
   //! True when [x, x + length) on row y holds no set bit (length >= 1, x + length <= width()).
   bool clear_span(int y, int x, int length) const {

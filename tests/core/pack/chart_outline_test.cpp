@@ -51,7 +51,8 @@ int missing(const Bitmap& a, const Bitmap& b) {
 
 int count(const Bitmap& a) {
   int n = 0;
-  for (int y = 0; y < a.height(); ++y) n += a.count_row(y);
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) n += a.get(x, y);
   return n;
 }
 
