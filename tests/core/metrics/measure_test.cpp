@@ -30,6 +30,15 @@ AtlasMetrics measure(const UvLayout& layout, MetricsOptions options = {}) {
 
 Eigen::Vector2d xy(const Eigen::Vector3d& p) { return {p.x(), p.y()}; }
 
+//! A rectangle of texels [x0, x1] x [y0, y1] at `resolution`, as its own chart (apart in 3D by `z`).
+UvLayout texel_rectangle(double resolution, double x0, double x1, double y0, double y1, double z) {
+  UvLayout out = mapped(fixtures::grid_plane(1, 1), [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector2d((x0 + (x1 - x0) * p.x()) / resolution, (y0 + (y1 - y0) * p.y()) / resolution);
+  });
+  for (auto& p : out.positions) p.z() += z;
+  return out;
+}
+
 TEST(MeasureAtlas, IsometricRightTriangleIsUndistorted) {
   const auto m = measure(single_triangle({0, 0}, {1, 0}, {0, 1}));
   EXPECT_EQ(m.triangles, 1u);
@@ -242,15 +251,8 @@ TEST(MeasureAtlas, RasterFiguresAreTheSameOnAnyNumberOfThreads) {
 // Each band of rows rasterizes the rows its gutter search reads above it (metrics/page_raster.cpp): a pair of
 // charts d texels apart across a band's last row is found up to the cap, and capped past it.
 TEST(MeasureAtlas, GutterAcrossBandsOfRows) {
-  const auto cell = fixtures::grid_plane(1, 1);
-  const double r = 1024;
-  // A rectangle of texels [x0, x1] x [y0, y1] at resolution r, as its own chart (apart in 3D by `z`).
-  auto rectangle = [&](double x0, double x1, double y0, double y1, double z) {
-    UvLayout out = mapped(cell, [&](const Eigen::Vector3d& p) {
-      return Eigen::Vector2d((x0 + (x1 - x0) * p.x()) / r, (y0 + (y1 - y0) * p.y()) / r);
-    });
-    for (auto& p : out.positions) p.z() += z;
-    return out;
+  auto rectangle = [](double x0, double x1, double y0, double y1, double z) {
+    return texel_rectangle(1024, x0, x1, y0, y1, z);
   };
   // The lower chart's top edge at row + 0.5 touches texel row `row`; the upper one's bottom edge, d higher,
   // touches row + d: their closest texel centers are d apart. Rows 63 and 127 end bands, 100 is inside one.
@@ -280,14 +282,8 @@ TEST(MeasureAtlas, GutterAcrossBandsOfRows) {
 
 // Coverage and gutter at the contract's largest resolution, as uvjudge computes them there.
 TEST(MeasureAtlas, RasterFiguresAtTheLargestResolution) {
-  const auto cell = fixtures::grid_plane(1, 1);
-  const double r = kMaxRasterResolution;
-  auto rectangle = [&](double x0, double x1, double y0, double y1, double z) {
-    UvLayout out = mapped(cell, [&](const Eigen::Vector3d& p) {
-      return Eigen::Vector2d((x0 + (x1 - x0) * p.x()) / r, (y0 + (y1 - y0) * p.y()) / r);
-    });
-    for (auto& p : out.positions) p.z() += z;
-    return out;
+  auto rectangle = [](double x0, double x1, double y0, double y1, double z) {
+    return texel_rectangle(kMaxRasterResolution, x0, x1, y0, y1, z);
   };
   // Centers x + 0.5 in [1000.25, 5000.25]: 4000 columns; rows 200..3099 and 3105..6104: 2900 and 3000.
   const UvLayout layout = concat(rectangle(1000.25, 5000.25, 200.25, 3099.75, 0),
