@@ -40,7 +40,7 @@ RotatedMask describe_mask(double rotation, ChartMask mask) {
   RotatedMask m;
   m.rotation = rotation;
   const Bitmap bits = std::move(mask.bits);
-  m.mask.shift = mask.shift;
+  m.shift = mask.shift;
   m.width = bits.width(), m.height = bits.height();
   std::vector<int> longest(bits.height(), 0);
   m.runs.reserve(2 * static_cast<std::size_t>(bits.height()));  // a round chart has one run a row
@@ -83,7 +83,7 @@ RotatedMask half_turned(const RotatedMask& m, double rotation) {
   out.rotation = rotation;
   const int w = m.width, h = m.height;
   out.width = w, out.height = h;
-  out.mask.shift = Eigen::Vector2d(w, h) - m.mask.shift;  // texel t of m lands on (w, h) - t
+  out.shift = Eigen::Vector2d(w, h) - m.shift;  // texel t of m lands on (w, h) - t
   std::vector<int> longest(h, 0);
   out.runs.reserve(m.runs.size());
   for (const MaskRun& r : m.runs) {

@@ -25,7 +25,7 @@ struct MaskRun {
 //! of a small job's heap: 3.4 of 6.8 MB on the torus), and bitmap() rebuilds it for the few that are placed.
 struct RotatedMask {
   double rotation = 0.0;
-  ChartMask mask;             //!< its shift; `bits` empty
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();  //!< as ChartMask::shift
   int width = 0, height = 0;  //!< the mask's size in texels (0 x 0: the turned chart fits no atlas)
   std::vector<MaskRun> runs;  //!< every run of every row, longest first (ties by row, then column): long
                               //!< runs are the likeliest to collide, so a search tests them first

@@ -415,7 +415,7 @@ PackResult finish(const Problem& p, double scale, const Layout& layout) {
   for (std::size_t c = 0; c < layout.spots.size(); ++c) {
     const RotatedMask& m = layout.masks[c]->mask;
     const Eigen::Vector2d origin(layout.spots[c].x, layout.spots[c].y);
-    out.placements[c] = Placement{m.rotation, (m.mask.shift + origin) / p.resolution};
+    out.placements[c] = Placement{m.rotation, (m.shift + origin) / p.resolution};
   }
   out.efficiency = out.scale * out.scale * p.area;
   return out;
@@ -707,7 +707,7 @@ Result<PackResult> raster_pack_pages(const std::vector<PackChart>& charts, const
     const RotatedMask& mask = masks.masks[found->second];
     place_on_page(p, masks, found->second, found->first, pages[target]);
     const Eigen::Vector2d origin(found->first.x, found->first.y);
-    out.placements[c] = Placement{mask.rotation, (mask.mask.shift + origin) / p.resolution, shrink};
+    out.placements[c] = Placement{mask.rotation, (mask.shift + origin) / p.resolution, shrink};
     out.page[c] = static_cast<std::uint32_t>(target);
     out.efficiency += out.scale * out.scale * shrink * shrink * triangle_area(charts[c]);
   }

@@ -130,7 +130,7 @@ TEST(Coverage, AHalfTurnIsTheReflectedMaskDescribed) {
     const RotatedMask turned = half_turned(describe_mask(0.5, mask), 0.5 + std::numbers::pi);
     const RotatedMask expected = describe_mask(0.5 + std::numbers::pi, reflected);
     EXPECT_EQ(turned.rotation, expected.rotation);
-    EXPECT_EQ(turned.mask.shift, Eigen::Vector2d(w, h) - mask.shift);
+    EXPECT_EQ(turned.shift, Eigen::Vector2d(w, h) - mask.shift);
     ASSERT_EQ(turned.width, w);
     ASSERT_EQ(turned.height, h);
     EXPECT_TRUE(same_bits(turned.bitmap(), reflected.bits));
@@ -164,7 +164,7 @@ TEST(Coverage, AHalfTurnedMaskHoldsTheHalfTurnedChart) {
         const auto& t = triangles[k % triangles.size()];
         const Eigen::Vector2d p =
             points[t[0]] + u * (points[t[1]] - points[t[0]]) + v * (points[t[2]] - points[t[0]]);
-        const Eigen::Vector2d q = turned_point(p, c, s, scale) + turned.mask.shift;
+        const Eigen::Vector2d q = turned_point(p, c, s, scale) + turned.shift;
         const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y()));
         ASSERT_TRUE(x >= 0 && y >= 0 && x < turned.width && y < turned.height);
         EXPECT_TRUE(bits.get(x, y)) << "turn " << turn << " scale " << scale << " point " << k;
