@@ -59,9 +59,15 @@ Result<GlbChunks> parse_glb(std::span<const std::uint8_t> bytes) {
 }
 
 std::vector<std::uint8_t> build_glb(std::string_view json, std::span<const std::uint8_t> bin) {
+  return build_glb(json, bin.size(),
+                   [&](std::vector<std::uint8_t>& out) { out.insert(out.end(), bin.begin(), bin.end()); });
+}
+
+std::vector<std::uint8_t> build_glb(std::string_view json, std::size_t bin_size,
+                                    const std::function<void(std::vector<std::uint8_t>&)>& append_bin) {
   const std::size_t json_padded = (json.size() + 3) / 4 * 4;
-  const std::size_t bin_padded = (bin.size() + 3) / 4 * 4;
-  const std::size_t total = 12 + 8 + json_padded + (bin.empty() ? 0 : 8 + bin_padded);
+  const std::size_t bin_padded = (bin_size + 3) / 4 * 4;
+  const std::size_t total = 12 + 8 + json_padded + (bin_size == 0 ? 0 : 8 + bin_padded);
   std::vector<std::uint8_t> out;
   out.reserve(total);
   append_u32(out, kMagic);
@@ -71,11 +77,12 @@ std::vector<std::uint8_t> build_glb(std::string_view json, std::span<const std::
   append_u32(out, kJsonChunk);
   out.insert(out.end(), json.begin(), json.end());
   out.resize(out.size() + (json_padded - json.size()), ' ');
-  if (!bin.empty()) {
+  if (bin_size > 0) {
     append_u32(out, static_cast<std::uint32_t>(bin_padded));
     append_u32(out, kBinChunk);
-    out.insert(out.end(), bin.begin(), bin.end());
-    out.resize(out.size() + (bin_padded - bin.size()), 0);
+    const std::size_t bin_start = out.size();
+    append_bin(out);
+    out.resize(bin_start + bin_padded, 0);
   }
   return out;
 }

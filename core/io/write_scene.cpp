@@ -2,14 +2,17 @@
 //! seam-split vertices and fresh accessors, everything else kept as it was.
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <exception>
 #include <optional>
 #include <string>
-#include <unordered_map>
+#include <utility>
+#include <vector>
 
+#include "common/bucket_sort.h"
 #include "io/document.h"
 #include "io/draco_encode.h"
 #include "io/glb.h"
@@ -23,9 +26,20 @@ using json = nlohmann::json;
 constexpr int kArrayBuffer = 34962;
 constexpr int kElementArrayBuffer = 34963;
 
-//! The single output buffer and the JSON arrays that describe it.
+//! A stretch of the output buffer: bytes of the input, which outlives the writing, or bytes made here.
+struct Piece {
+  std::size_t offset = 0;
+  std::span<const std::uint8_t> borrowed;
+  std::vector<std::uint8_t> owned;
+  std::span<const std::uint8_t> bytes() const { return owned.empty() ? borrowed : owned; }
+};
+
+//! The single output buffer and the JSON arrays that describe it. The buffer stays in pieces until the file
+//! is assembled, so each byte is copied once: a buffer grown by appending took twice its size while it
+//! doubled, and a copy more into the GLB.
 struct Output {
-  std::vector<std::uint8_t> bin;
+  std::vector<Piece> pieces;
+  std::size_t size = 0;  //!< the buffer's length so far
   json* views = nullptr;
   json* accessors = nullptr;
 };
@@ -44,18 +58,34 @@ std::string base64(std::span<const std::uint8_t> bytes) {
   return out;
 }
 
-void align(std::vector<std::uint8_t>& bytes, std::size_t to) {
-  bytes.resize((bytes.size() + to - 1) / to * to, 0);
-}
+constexpr std::size_t align4(std::size_t n) { return (n + 3) / 4 * 4; }
 
-std::uint64_t add_view(Output& out, std::span<const std::uint8_t> bytes, int target, std::size_t stride) {
-  align(out.bin, 4);
-  json view = {{"buffer", 0}, {"byteOffset", out.bin.size()}, {"byteLength", bytes.size()}};
+//! Appends a bufferView of `piece`'s bytes (its offset set here, 4-byte aligned).
+std::uint64_t add_view(Output& out, Piece piece, int target, std::size_t stride) {
+  piece.offset = align4(out.size);
+  const std::size_t length = piece.bytes().size();
+  json view = {{"buffer", 0}, {"byteOffset", piece.offset}, {"byteLength", length}};
   if (target) view["target"] = target;
   if (stride) view["byteStride"] = stride;
-  out.bin.insert(out.bin.end(), bytes.begin(), bytes.end());
+  out.size = piece.offset + length;
+  out.pieces.push_back(std::move(piece));
   out.views->push_back(std::move(view));
   return out.views->size() - 1;
+}
+
+std::uint64_t add_view(Output& out, std::vector<std::uint8_t> bytes, int target, std::size_t stride) {
+  Piece piece;
+  piece.owned = std::move(bytes);
+  return add_view(out, std::move(piece), target, stride);
+}
+
+//! The buffer's pieces, with the zeros between them, appended to `to`.
+void append_buffer(const Output& out, std::vector<std::uint8_t>& to) {
+  const std::size_t start = to.size();
+  for (const Piece& piece : out.pieces) {
+    to.resize(start + piece.offset, 0);
+    to.insert(to.end(), piece.bytes().begin(), piece.bytes().end());
+  }
 }
 
 json bound(const AttributeData& data, bool want_max) {
@@ -74,40 +104,52 @@ json bound(const AttributeData& data, bool want_max) {
   return out;
 }
 
-//! Appends the accessor that describes `data` (`count` elements; min/max from its values when asked), on
-//! bufferView `view`, or on none when the values live in a Draco bitstream.
-std::uint64_t push_accessor(Output& out, const AttributeData& data, std::uint32_t count, bool with_bounds,
-                            std::optional<std::uint64_t> view) {
+//! The accessor that describes `data` (`count` elements; min/max from its values when asked), on no
+//! bufferView yet.
+json accessor_of(const AttributeData& data, std::uint32_t count, bool with_bounds) {
   json accessor = {{"componentType", data.component_type}, {"count", count}, {"type", data.type}};
-  if (view) accessor["bufferView"] = *view;
   if (data.normalized) accessor["normalized"] = true;
   if (with_bounds && data.count > 0) {
     accessor["min"] = bound(data, false);
     accessor["max"] = bound(data, true);
   }
+  return accessor;
+}
+
+//! Appends the accessor that describes `data` (see accessor_of), on bufferView `view`, or on none when the
+//! values live in a Draco bitstream.
+std::uint64_t push_accessor(Output& out, const AttributeData& data, std::uint32_t count, bool with_bounds,
+                            std::optional<std::uint64_t> view) {
+  json accessor = accessor_of(data, count, with_bounds);
+  if (view) accessor["bufferView"] = *view;
   out.accessors->push_back(std::move(accessor));
   return out.accessors->size() - 1;
 }
 
-//! Appends `data` as a new accessor (vertex attribute: elements padded to 4-byte strides).
-std::uint64_t add_accessor(Output& out, const AttributeData& data, bool with_bounds, int target) {
+//! Appends `data` as a new accessor (vertex attribute: elements padded to 4-byte strides); its bytes move
+//! into the buffer.
+std::uint64_t add_accessor(Output& out, AttributeData data, bool with_bounds, int target) {
   const std::size_t element = data.element_size();
+  json accessor = accessor_of(data, data.count, with_bounds);  // before the bytes move
   std::size_t stride = 0;
-  std::uint64_t view = 0;
+  std::vector<std::uint8_t> bytes;
   if (target == kArrayBuffer && element % 4 != 0) {
     stride = (element + 3) / 4 * 4;
-    std::vector<std::uint8_t> padded(std::size_t{data.count} * stride, 0);
+    bytes.assign(std::size_t{data.count} * stride, 0);
     for (std::uint32_t i = 0; i < data.count; ++i)
-      std::memcpy(padded.data() + i * stride, data.bytes.data() + i * element, element);
-    view = add_view(out, padded, target, stride);
+      std::memcpy(bytes.data() + i * stride, data.bytes.data() + i * element, element);
   } else {
-    view = add_view(out, data.bytes, target, 0);
+    bytes = std::move(data.bytes);
   }
-  return push_accessor(out, data, data.count, with_bounds, view);
+  accessor["bufferView"] = add_view(out, std::move(bytes), target, stride);
+  out.accessors->push_back(std::move(accessor));
+  return out.accessors->size() - 1;
 }
 
 AttributeData gather(const AttributeData& data, const std::vector<std::uint32_t>& source) {
-  AttributeData out = data;
+  AttributeData out;  // data's description, not its bytes
+  out.component_type = data.component_type, out.type = data.type, out.components = data.components;
+  out.normalized = data.normalized;
   const std::size_t element = data.element_size();
   out.count = static_cast<std::uint32_t>(source.size());
   out.bytes.assign(source.size() * element, 0);
@@ -117,18 +159,6 @@ AttributeData gather(const AttributeData& data, const std::vector<std::uint32_t>
   return out;
 }
 
-struct CornerKey {
-  std::uint32_t vertex, u, v;
-  bool operator==(const CornerKey&) const = default;
-};
-struct CornerHash {
-  std::size_t operator()(const CornerKey& k) const {
-    std::uint64_t h = k.vertex * 0x9E3779B97F4A7C15ull;
-    h ^= (std::uint64_t{k.u} << 32 | k.v) + 0x7F4A7C159E3779B9ull + (h << 6) + (h >> 2);
-    return static_cast<std::size_t>(h);
-  }
-};
-
 //! The seam split: new vertex = unique (original vertex, float UV) in first-seen corner order.
 struct Split {
   std::vector<std::uint32_t> source;   //!< original vertex of each new vertex
@@ -136,15 +166,10 @@ struct Split {
   AttributeData uv;                    //!< float VEC2, one per new vertex
 };
 
-Result<Split> split_vertices(const ScenePrimitive& primitive, const PrimitiveUv& uv) {
-  Split split;
-  split.uv.component_type = kFloat;
-  split.uv.type = "VEC2";
-  split.uv.components = 2;
-  std::unordered_map<CornerKey, std::uint32_t, CornerHash> seen;
-  seen.reserve(uv.corner_uv.size());
-  split.indices.reserve(uv.corner_uv.size());
-  std::vector<float> uvs;
+//! The float32 UV of every corner, as bits (corners with the same bits share a new vertex), or the first
+//! corner whose UV is not finite in float32.
+Result<std::vector<std::array<std::uint32_t, 2>>> float_uv_bits(const PrimitiveUv& uv) {
+  std::vector<std::array<std::uint32_t, 2>> out(uv.corner_uv.size());
   for (std::size_t corner = 0; corner < uv.corner_uv.size(); ++corner) {
     const Eigen::Vector2d& value = uv.corner_uv[corner];
     if (!std::isfinite(value.x()) || !std::isfinite(value.y()))
@@ -152,15 +177,52 @@ Result<Split> split_vertices(const ScenePrimitive& primitive, const PrimitiveUv&
     const float u = static_cast<float>(value.x()), v = static_cast<float>(value.y());
     if (!std::isfinite(u) || !std::isfinite(v))
       return fail(Errc::invalid_argument, "UV of corner " + std::to_string(corner) + " overflows float32");
-    const std::uint32_t vertex = primitive.mesh_data.triangles[corner / 3][corner % 3];
-    const CornerKey key{vertex, std::bit_cast<std::uint32_t>(u), std::bit_cast<std::uint32_t>(v)};
-    auto [it, inserted] = seen.try_emplace(key, static_cast<std::uint32_t>(split.source.size()));
-    if (inserted) {
-      split.source.push_back(vertex);
-      uvs.push_back(u);
-      uvs.push_back(v);
+    out[corner] = {std::bit_cast<std::uint32_t>(u), std::bit_cast<std::uint32_t>(v)};
+  }
+  return out;
+}
+
+// The corners are grouped by vertex and each group sorted by UV bits, so that the first corner of every
+// (vertex, UV) is found without a hash map: a map's node per corner was most of the export's time and
+// memory (a 1.4M-triangle torus: 0.54 s of export).
+Result<Split> split_vertices(const ScenePrimitive& primitive, const PrimitiveUv& uv) {
+  Split split;
+  split.uv.component_type = kFloat;
+  split.uv.type = "VEC2";
+  split.uv.components = 2;
+  auto bits = float_uv_bits(uv);
+  if (!bits) return std::unexpected(bits.error());
+  const auto& triangles = primitive.mesh_data.triangles;
+  const std::size_t corners = bits->size();
+  auto vertex_of = [&](std::size_t corner) { return triangles[corner / 3][corner % 3]; };
+  std::size_t vertices = primitive.mesh_data.positions.size();
+  for (std::size_t corner = 0; corner < corners; ++corner)
+    vertices = std::max<std::size_t>(vertices, vertex_of(corner) + 1);
+  // Per corner, the first corner with its vertex and UV, whose new vertex it shares.
+  IndexGroups groups = group_indices(corners, vertices, vertex_of);
+  std::vector<std::uint32_t> first(corners);
+  for (std::size_t v = 0; v < vertices; ++v) {
+    const auto begin = groups.items.begin() + groups.start[v],
+               end = groups.items.begin() + groups.start[v + 1];
+    std::sort(begin, end, [&](std::uint32_t a, std::uint32_t b) {
+      return std::pair((*bits)[a], a) < std::pair((*bits)[b], b);
+    });
+    for (auto run = begin; run != end;) {
+      auto next = run;
+      while (next != end && (*bits)[*next] == (*bits)[*run]) first[*next++] = *run;
+      run = next;
     }
-    split.indices.push_back(it->second);
+  }
+  split.indices.resize(corners);
+  std::vector<float> uvs;
+  for (std::size_t corner = 0; corner < corners; ++corner) {
+    if (first[corner] != corner) {
+      split.indices[corner] = split.indices[first[corner]];
+      continue;
+    }
+    split.indices[corner] = static_cast<std::uint32_t>(split.source.size());
+    split.source.push_back(vertex_of(corner));
+    for (std::uint32_t b : (*bits)[corner]) uvs.push_back(std::bit_cast<float>(b));
   }
   split.uv.count = static_cast<std::uint32_t>(split.source.size());
   split.uv.bytes.resize(uvs.size() * sizeof(float));
@@ -237,8 +299,8 @@ Status write_draco_primitive(const PrimitiveData& data, const Split& split, cons
   target["indices"] = add_draco_accessor(out, indices, 3 * encoded->faces, false);
   target["mode"] = 4;
   if (!target.contains("extensions") || !target["extensions"].is_object()) target["extensions"] = json::object();
-  target["extensions"]["KHR_draco_mesh_compression"] = {{"bufferView", add_view(out, encoded->bytes, 0, 0)},
-                                                        {"attributes", std::move(ids)}};
+  target["extensions"]["KHR_draco_mesh_compression"] = {
+      {"bufferView", add_view(out, std::move(encoded->bytes), 0, 0)}, {"attributes", std::move(ids)}};
   return {};
 }
 
@@ -270,7 +332,7 @@ Result<WrittenPrimitive> write_primitive(const ScenePrimitive& primitive, const 
     return written;
   }
   json attributes = write_attributes(out, data.attributes, *split, uv_name);
-  attributes[uv_name] = add_accessor(out, split->uv, true, kArrayBuffer);
+  attributes[uv_name] = add_accessor(out, std::move(split->uv), true, kArrayBuffer);
   target["attributes"] = std::move(attributes);
   if (!data.targets.empty()) {
     json targets = json::array();
@@ -291,9 +353,12 @@ Result<WrittenPrimitive> write_primitive(const ScenePrimitive& primitive, const 
 void merge_buffers(const Document& doc, Output& out) {
   std::vector<std::size_t> base;
   for (const auto& buffer : doc.buffers) {
-    align(out.bin, 4);
-    base.push_back(out.bin.size());
-    out.bin.insert(out.bin.end(), buffer.begin(), buffer.end());
+    Piece piece;
+    piece.offset = align4(out.size);
+    piece.borrowed = buffer;
+    base.push_back(piece.offset);
+    out.size = piece.offset + buffer.size();
+    out.pieces.push_back(std::move(piece));
   }
   for (auto& view : *out.views) {
     if (!view.is_object() || !view.contains("buffer") || !view["buffer"].is_number_unsigned()) continue;
@@ -331,7 +396,9 @@ void embed_images(const Document& doc, json& gltf, Output& out) {
     if (mime.empty()) continue;  // unknown image type: keep the uri
     images[i].erase("uri");
     images[i]["mimeType"] = mime;
-    images[i]["bufferView"] = add_view(out, *doc.external_images[i], 0, 0);
+    Piece piece;
+    piece.borrowed = *doc.external_images[i];
+    images[i]["bufferView"] = add_view(out, std::move(piece), 0, 0);
   }
 }
 
@@ -391,7 +458,7 @@ Result<WrittenScene> write_document(const Scene& scene, std::span<const Primitiv
   json gltf = doc.json;
   if (!gltf.contains("bufferViews")) gltf["bufferViews"] = json::array();
   if (!gltf.contains("accessors")) gltf["accessors"] = json::array();
-  Output out{{}, &gltf["bufferViews"], &gltf["accessors"]};
+  Output out{{}, 0, &gltf["bufferViews"], &gltf["accessors"]};
   merge_buffers(doc, out);
   embed_images(doc, gltf, out);
   WrittenScene written;
@@ -408,20 +475,25 @@ Result<WrittenScene> write_document(const Scene& scene, std::span<const Primitiv
     drop_unused_draco(gltf);
   if (gltf["bufferViews"].empty()) gltf.erase("bufferViews");
   if (gltf["accessors"].empty()) gltf.erase("accessors");
-  if (out.bin.empty()) {
+  const std::size_t size = align4(out.size);
+  if (size == 0) {
     gltf.erase("buffers");
   } else {
-    align(out.bin, 4);
-    json buffer = {{"byteLength", out.bin.size()}};
-    if (options.container == OutputContainer::gltf_embedded)
-      buffer["uri"] = "data:application/octet-stream;base64," + base64(out.bin);
+    json buffer = {{"byteLength", size}};
+    if (options.container == OutputContainer::gltf_embedded) {
+      std::vector<std::uint8_t> bin;
+      bin.reserve(size);
+      append_buffer(out, bin);
+      bin.resize(size, 0);
+      buffer["uri"] = "data:application/octet-stream;base64," + base64(bin);
+    }
     gltf["buffers"] = json::array({std::move(buffer)});
   }
   const std::string text = gltf.dump(-1, ' ', false, json::error_handler_t::replace);
   if (options.container == OutputContainer::gltf_embedded)
     written.bytes.assign(text.begin(), text.end());
   else
-    written.bytes = build_glb(text, out.bin);
+    written.bytes = build_glb(text, size, [&](std::vector<std::uint8_t>& to) { append_buffer(out, to); });
   return written;
 }
 

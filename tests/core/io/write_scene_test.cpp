@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <set>
+#include <tuple>
 
 #include "io/scene.h"
 #include "support/corpus.h"
@@ -214,6 +215,40 @@ TEST(WriteScene, VerticesSplitExactlyAtUvSeams) {
   auto split = write_scene(*in, std::vector<PrimitiveUv>{per_corner}, {});
   ASSERT_TRUE(split);
   EXPECT_EQ(split->primitives[0].vertices_out, mesh.triangles.size() * 3);
+}
+
+// A new vertex per distinct (vertex, float32 UV), numbered in the order the corners first use them: UVs
+// that round to the same float share a vertex, and the written triangles use each new index first in order.
+TEST(WriteScene, SplitVerticesComeInFirstSeenCornerOrder) {
+  UNFOLD_REQUIRE_CORPUS_FILE("synthetic/sphere_genus0.glb");
+  auto in = read_corpus("synthetic/sphere_genus0.glb");
+  ASSERT_TRUE(in);
+  const auto& mesh = in->primitives[0].mesh_data;
+  PrimitiveUv uv;
+  std::set<std::tuple<VertexIndex, double, double>> as_doubles;
+  std::set<std::tuple<VertexIndex, float, float>> distinct;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (auto v : mesh.triangles[t]) {
+      // three UVs per vertex by triangle, the third a hair off the first (the same float)
+      const double u = 0.5 + 0.1 * (t % 3 == 1) + (t % 3 == 2 ? 1e-12 : 0.0), w = 1e-3 * v;
+      uv.corner_uv.emplace_back(u, w);
+      as_doubles.insert({v, u, w});
+      distinct.insert({v, static_cast<float>(u), static_cast<float>(w)});
+    }
+  ASSERT_LT(distinct.size(), as_doubles.size());  // some hair-off UVs are there to merge
+  auto written = write_scene(*in, std::vector<PrimitiveUv>{uv}, {});
+  ASSERT_TRUE(written);
+  EXPECT_EQ(written->primitives[0].vertices_out, distinct.size());
+  auto back = read_scene(written->bytes, {});
+  ASSERT_TRUE(back);
+  expect_round_trip(*in, std::vector<PrimitiveUv>{uv}, *written, *back);
+  std::int64_t next = 0;  // the index a corner that uses a vertex first must have
+  for (const auto& t : back->primitives[0].mesh_data.triangles)
+    for (auto v : t) {
+      ASSERT_LE(static_cast<std::int64_t>(v), next);
+      if (v == next) ++next;
+    }
+  EXPECT_EQ(next, static_cast<std::int64_t>(distinct.size()));
 }
 
 TEST(WriteScene, RejectsMismatchedUvs) {
