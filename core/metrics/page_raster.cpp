@@ -75,18 +75,23 @@ Box clip(double minx, double miny, double maxx, double maxy, int r) {
           std::min(r - 1, static_cast<int>(std::floor(maxx))), std::min(r - 1, static_cast<int>(std::floor(maxy)))};
 }
 
+//! How far row_span widens each crossing, in texels, against rounding: of the crossing, of the reciprocal
+//! that stands in for a division, and of the exact test itself. Each is a few ulps of the edge's terms
+//! (up to about 2 x 8192 |b|) over |a| >= 1e-6 |b| (edges_of): under 1e-5 texels on a page of 8192. A whole
+//! texel, as before, tested about two texels more per row for nothing: a seventh of the raster's time.
+constexpr double kCrossingSlack = 1e-3;
+
 //! The texels of [x0, x1] on a row where every edge's a x + k >= 0 might hold: a thin triangle's row is a
-//! short stretch of its bounding box. Widened by a texel against rounding (of the crossing, and of the
-//! reciprocal that stands in for a division).
+//! short stretch of its bounding box.
 inline std::pair<int, int> row_span(const Edges& edges, const std::array<double, 3>& k, int x0, int x1) {
   double lo = x0, hi = x1;
   for (int i = 0; i < 3; ++i) {
     if (edges.inverse_a[i] == 0.0) continue;
     const double x = -k[i] * edges.inverse_a[i];
     if (edges.e[i].a > 0)
-      lo = std::max(lo, x - 1.0);
+      lo = std::max(lo, x - kCrossingSlack);
     else
-      hi = std::min(hi, x + 1.0);
+      hi = std::min(hi, x + kCrossingSlack);
   }
   if (!(lo <= hi)) return {x0, x0 - 1};
   return {ceil_to_int(lo), floor_to_int(hi)};  // inside [x0, x1], so in int's range
@@ -155,8 +160,7 @@ class BandWindow {
 
   //! Centers inside the closed triangle on the band's own rows (uvjudge uses a top-left rule; a grid counts a
   //! shared center once).
-  void cover_centers(const TexelTriangle& t, BandTally& tally) {
-    const Edges edges = edges_of(t);
+  void cover_centers(const TexelTriangle& t, const Edges& edges, BandTally& tally) {
     const std::array<Edge, 3>& e = edges.e;
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 0.5, lo.y() - 0.5, hi.x() - 0.5, hi.y() - 0.5, r_);
@@ -178,8 +182,7 @@ class BandWindow {
 
   //! Texels of the window whose closed square the closed triangle touches (separating axes: the box, then
   //! the 3 edges).
-  void touch(const TexelTriangle& t, std::uint32_t chart, BandTally& tally) {
-    const Edges edges = edges_of(t);
+  void touch(const TexelTriangle& t, const Edges& edges, std::uint32_t chart, BandTally& tally) {
     const std::array<Edge, 3>& e = edges.e;
     const auto [lo, hi] = bounds(t);
     const Box b = clip(lo.x() - 1.0, lo.y() - 1.0, hi.x(), hi.y(), r_);
@@ -361,8 +364,9 @@ class PageBands {
       if (i % 4096 == 0 && !(status_[b] = run.check())) return;
       TexelTriangle tri;
       to_texels(layout_, triangles[i], resolution_, tri);
-      window.cover_centers(tri, tally);
-      window.touch(tri, chart_[triangles[i]], tally);
+      const Edges edges = edges_of(tri);
+      window.cover_centers(tri, edges, tally);
+      window.touch(tri, edges, chart_[triangles[i]], tally);
     }
     tallies_[b] = tally;
     if (tally.labels >= 2 && !tally.conflict) window.closest_pair(closest_);

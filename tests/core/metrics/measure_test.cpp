@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -294,6 +295,62 @@ TEST(MeasureAtlas, RasterFiguresAtTheLargestResolution) {
   ASSERT_EQ(m.charts, 2u);
   EXPECT_EQ(m.covered_texels, 4000u * (2900u + 3000u));
   EXPECT_EQ(m.gutter_texels, 5.0);  // touched rows 3099 and 3104
+}
+
+//! Adds the texel centers inside the triangle with texel-space corners `p`, by the raster's edge test
+//! (metrics/page_raster.cpp) texel by texel over its box.
+void add_centers_inside(std::array<Eigen::Vector2d, 3> p, int resolution,
+                        std::set<std::pair<int, int>>& out) {
+  const Eigen::Vector2d u = p[1] - p[0], v = p[2] - p[0];
+  const double twice_area = u.x() * v.y() - u.y() * v.x();
+  if (twice_area == 0) return;
+  if (twice_area < 0) std::swap(p[1], p[2]);
+  const Eigen::Vector2d lo = p[0].cwiseMin(p[1]).cwiseMin(p[2]), hi = p[0].cwiseMax(p[1]).cwiseMax(p[2]);
+  const int x0 = std::max(0, int(std::ceil(lo.x() - 0.5))),
+            x1 = std::min(resolution - 1, int(std::floor(hi.x() - 0.5)));
+  const int y0 = std::max(0, int(std::ceil(lo.y() - 0.5))),
+            y1 = std::min(resolution - 1, int(std::floor(hi.y() - 0.5)));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      bool inside = true;
+      for (int e = 0; e < 3; ++e) {
+        const Eigen::Vector2d &s = p[e], &t = p[(e + 1) % 3];
+        const double a = -(t.y() - s.y()), b = t.x() - s.x(), c = -(a * s.x() + b * s.y());
+        inside = inside && a * (x + 0.5) + b * (y + 0.5) + c >= 0;
+      }
+      if (inside) out.insert({x, y});
+    }
+}
+
+// The raster tests the texel centers of each row's span of a triangle, found from the edges' crossings
+// widened a little against rounding (metrics/page_raster.cpp): it must count exactly the centers that the
+// edge test holds for texel by texel, also for slivers, edges near the horizontal and far from the origin.
+TEST(MeasureAtlas, CoveredCentersAreThoseTheEdgeTestHolds) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (int resolution : {997, kMaxRasterResolution}) {
+    const double r = resolution;
+    UvLayout layout;
+    std::set<std::pair<int, int>> expected;
+    for (int k = 0; k < 300; ++k) {
+      const Eigen::Vector2d a(r * (0.02 + 0.95 * unit(rng)), r * (0.02 + 0.95 * unit(rng)));
+      const double length = 2 + 30 * unit(rng), turn = 2 * std::numbers::pi * unit(rng);
+      Eigen::Vector2d b = a + length * Eigen::Vector2d(std::cos(turn), std::sin(turn));
+      Eigen::Vector2d c = a + (2 + 30 * unit(rng)) * Eigen::Vector2d(unit(rng) - 0.5, unit(rng) - 0.5);
+      if (k % 3 == 1)  // a sliver along ab
+        c = a + (0.3 + unit(rng)) * (b - a) + 0.05 * unit(rng) * Eigen::Vector2d(-(b - a).y(), (b - a).x());
+      if (k % 3 == 2)  // an edge just steep enough for the raster to use its crossings
+        b = a + Eigen::Vector2d(length, length * 1.5e-6), c = a + Eigen::Vector2d(0.4 * length, 3.7);
+      layout = concat(std::move(layout), single_triangle(a / r, b / r, c / r));
+      add_centers_inside({(a / r) * r, (b / r) * r, (c / r) * r}, resolution,
+                         expected);  // as the raster scales
+    }
+    MetricsOptions options;
+    options.resolution = resolution;
+    const AtlasMetrics m = measure(layout, options);
+    ASSERT_GT(expected.size(), 3000u);
+    EXPECT_EQ(m.covered_texels, expected.size()) << resolution;
+  }
 }
 
 TEST(MeasureAtlas, CancelledRunStops) {
