@@ -135,24 +135,110 @@ ChartOutline outline_of(const std::vector<Eigen::Vector2d>& points,
   return out;
 }
 
+namespace {
+
+//! The outline's points in the frame of its mask at `rotation` and `scale` (rasterize_outline's), with the
+//! mask's size (0 x 0 when it fits no atlas) and shift.
+struct TurnedOutline {
+  std::vector<Eigen::Vector2d> q;
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  int width = 0, height = 0;
+};
+
+TurnedOutline turned_outline(const ChartOutline& outline, double rotation, double scale, int max_side) {
+  TurnedOutline out;
+  const double c = std::cos(rotation), s = std::sin(rotation);
+  out.q.resize(outline.points.size());
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
+  for (std::size_t i = 0; i < out.q.size(); ++i) {
+    out.q[i] = turned_point(outline.points[i], c, s, scale);
+    lo = lo.cwiseMin(out.q[i]), hi = hi.cwiseMax(out.q[i]);
+  }
+  if (out.q.empty()) return out;
+  out.shift = Eigen::Vector2d::Constant(2 * kMaskSlack) - lo;
+  const auto [width, height] = mask_dims(lo, hi, max_side);
+  out.width = width, out.height = height;
+  if (out.width == 0) return out;
+  for (Eigen::Vector2d& p : out.q) p += out.shift;
+  return out;
+}
+
+//! How far inside its crossings a chord's texels start: far beyond the rasterizers' rounding, so that the
+//! chart surely touches them.
+constexpr double kChordInside = 0.01;
+
+//! A crossing of the outline with a row's center: the row's index among those sampled, x, and +1 upwards or
+//! -1 downwards (as fill_wound counts them).
+struct RowCrossing {
+  std::size_t row;
+  double x;
+  int dir;
+  bool operator<(const RowCrossing& o) const { return row != o.row ? row < o.row : x < o.x; }
+};
+
+//! The longest stretch of `row` that the directed edges wind around, from its crossings in x order, shrunk
+//! by kChordInside at both ends, in texels clipped to [0, width).
+MaskChord longest_chord(int row, const RowCrossing* first, const RowCrossing* last, int width) {
+  MaskChord best{row, 0, -1};
+  int winding = 0;
+  for (const RowCrossing* c = first; c + 1 < last; ++c) {
+    winding += c->dir;
+    if (winding == 0) continue;
+    const MaskChord chord{row, std::max(0, floor_to_int(c->x + kChordInside)),
+                          std::min(width - 1, floor_to_int((c + 1)->x - kChordInside))};
+    if (chord.length() > best.length()) best = chord;
+  }
+  return best;
+}
+
+}  // namespace
+
 ChartMask rasterize_outline(const ChartOutline& outline, double rotation, double scale, int max_side) {
   ChartMask mask;
-  const double c = std::cos(rotation), s = std::sin(rotation);
-  std::vector<Eigen::Vector2d> q(outline.points.size());
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = Eigen::Vector2d::Constant(-INFINITY);
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    q[i] = turned_point(outline.points[i], c, s, scale);
-    lo = lo.cwiseMin(q[i]), hi = hi.cwiseMax(q[i]);
-  }
-  if (q.empty()) return mask;
-  mask.shift = Eigen::Vector2d::Constant(2 * kMaskSlack) - lo;
-  const auto [width, height] = mask_dims(lo, hi, max_side);
-  if (width == 0) return mask;
-  mask.bits = Bitmap(width, height);
-  for (Eigen::Vector2d& p : q) p += mask.shift;
-  for (const auto& e : outline.edges) mark_segment(q[e[0]], q[e[1]], mask.bits);
-  fill_wound(q, outline.edges, mask.bits);
+  TurnedOutline turned = turned_outline(outline, rotation, scale, max_side);
+  if (turned.q.empty()) return mask;
+  mask.shift = turned.shift;
+  if (turned.width == 0) return mask;
+  mask.bits = Bitmap(turned.width, turned.height);
+  for (const auto& e : outline.edges) mark_segment(turned.q[e[0]], turned.q[e[1]], mask.bits);
+  fill_wound(turned.q, outline.edges, mask.bits);
   return mask;
+}
+
+MaskChords mask_chords(const ChartOutline& outline, double rotation, double scale, int max_side, int rows) {
+  const TurnedOutline turned = turned_outline(outline, rotation, scale, max_side);
+  MaskChords result{turned.width, turned.height, {}};
+  if (turned.width == 0) return result;
+  std::vector<MaskChord>& out = result.chords;
+  std::vector<int> row;  // increasing
+  for (int k = 0; k < rows; ++k)
+    if (const int r = static_cast<int>((k + 0.5) * turned.height / rows); row.empty() || row.back() != r)
+      row.push_back(r);
+  // One pass over the edges: each crossing goes to the rows whose centers the edge spans.
+  std::vector<RowCrossing> crossings;
+  crossings.reserve(2 * row.size() + 8);
+  for (const auto& e : outline.edges) {
+    const Eigen::Vector2d& a = turned.q[e[0]];
+    const Eigen::Vector2d& b = turned.q[e[1]];
+    const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
+    for (std::size_t k = 0; k < row.size() && row[k] + 0.5 < hi; ++k)
+      if (const double y = row[k] + 0.5; y >= lo)
+        crossings.push_back(
+            {k, a.x() + (y - a.y()) / (b.y() - a.y()) * (b.x() - a.x()), b.y() > a.y() ? 1 : -1});
+  }
+  std::sort(crossings.begin(), crossings.end());
+  for (auto first = crossings.begin(); first != crossings.end();) {
+    const auto last =
+        std::find_if(first, crossings.end(), [&](const RowCrossing& c) { return c.row != first->row; });
+    if (const MaskChord chord =
+            longest_chord(row[first->row], &*first, &*first + (last - first), turned.width);
+        chord.length() > 0)
+      out.push_back(chord);
+    first = last;
+  }
+  std::sort(out.begin(), out.end(),
+            [](const MaskChord& a, const MaskChord& b) { return a.length() > b.length(); });
+  return result;
 }
 
 }  // namespace unfold

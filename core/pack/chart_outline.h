@@ -31,4 +31,21 @@ ChartOutline outline_of(const std::vector<Eigen::Vector2d>& points,
 //! boundary (a superset: never a texel less). Precondition: outline.usable.
 ChartMask rasterize_outline(const ChartOutline& outline, double rotation, double scale, int max_side);
 
+//! A stretch of texels on one row of a mask: row, first and last texel (none when b < a).
+struct MaskChord {
+  int row = 0, a = 0, b = -1;
+  int length() const { return b - a + 1; }
+};
+
+//! Stretches of texels that rasterize_outline's mask surely holds, found without rasterizing: on up to `rows`
+//! rows spread over the mask, the longest chord of the chart at the row's center, a little inside the
+//! outline, longest first. Each of those mask rows holds a run at least as long, so a spot for the mask needs
+//! clear stretches that long on them. Costs the outline's edges, a small part of a rasterization when the
+//! outline has few edges for its mask's height. Precondition: outline.usable.
+struct MaskChords {
+  int width = 0, height = 0;  //!< the mask's size (0 x 0: the turned chart fits no atlas)
+  std::vector<MaskChord> chords;
+};
+MaskChords mask_chords(const ChartOutline& outline, double rotation, double scale, int max_side, int rows);
+
 }  // namespace unfold

@@ -116,6 +116,15 @@ void Coverage::place(const Bitmap& dilated, int x, int y) {
   for (int r = y; r < y + dilated.height(); ++r) free_run_[r] = bits_.longest_clear_run(r);
 }
 
+bool Coverage::may_hold_below(const std::vector<MaskChord>& chords, int height, int lo, int hi, int step,
+                              int max_top) const {
+  for (int y = align_up(lo, step); y + height - 1 <= hi && y + height <= max_top; y += step)
+    if (std::all_of(chords.begin(), chords.end(),
+                    [&](const MaskChord& c) { return free_run_[y + c.row + gap_] >= c.length(); }))
+      return true;
+  return false;
+}
+
 bool Coverage::rows_can_hold(const RotatedMask& m, int y) const {
   for (const auto& [row, length] : m.widest_rows)  // the first row usually decides
     if (free_run_[y + row + gap_] < length) return false;

@@ -10,6 +10,7 @@
 
 #include "pack/bitmap.h"
 #include "pack/chart_mask.h"
+#include "pack/chart_outline.h"
 
 namespace unfold {
 
@@ -69,6 +70,13 @@ class Coverage {
   //! search stops as soon as it cannot beat what another found.
   std::optional<Spot> find(const RotatedMask& m, int lo, int hi, int step,
                            const std::atomic<int>& max_top) const;
+
+  //! False when no origin row y in [lo, hi] (on multiples of `step`) with y + height <= max_top has, under
+  //! each of the `chords` (mask rows and lengths), a clear stretch as long on its atlas row: then no mask of
+  //! that height whose rows hold such runs finds a spot below max_top. For a mask not rasterized yet
+  //! (mask_chords).
+  bool may_hold_below(const std::vector<MaskChord>& chords, int height, int lo, int hi, int step,
+                      int max_top) const;
 
   //! ORs in a mask dilated by the gap (its origin gap texels below and left of the mask's own).
   void place(const Bitmap& dilated, int x, int y);

@@ -40,6 +40,10 @@ constexpr int kMinCoarseResolution = 256;     //!< below this the search runs at
 constexpr double kPromotionStep = 0.01;       //!< the promoted search's steps of scale above the bisection's,
 constexpr int kMaxPromotionSteps = 10;        //!< at most this many,
 constexpr int kMaxPromotions = 8;             //!< each trying this many orders at most
+//! Rows of a mask whose chords tell, before it is rasterized, where it cannot go; tested when its outline
+//! has at most one edge per this many of its rows.
+constexpr int kChordRows = 7;
+constexpr double kChordEdgesPerRow = 2.0;
 
 //! A chart's mask at one turn and scale, and (once the chart is placed with it) the mask dilated by the gap.
 struct TurnMask {
@@ -198,6 +202,26 @@ std::shared_ptr<TurnMask> cached_mask(const Problem& p, std::size_t c, std::size
   return made;
 }
 
+//! False when chart c's turn r surely finds no spot with its top at or below `max_top`, told before its mask
+//! is made: each of the mask's chords needs a clear stretch as long on its row. Most turns lose to the first
+//! one searched (the one that won last time); the 5k sphere's pack made 622 masks, 432 this way.
+bool may_beat(const Problem& p, const Coverage& coverage, std::size_t c, std::size_t r, double scale,
+              int max_top) {
+  // The chords cost the outline's edges, a mask about twice its rows: an outline of many edges for its
+  // height (a scan's chart) costs about as much to test as to rasterize (spot, every turn tested: pack
+  // 2 ms slower).
+  if (!p.outlines[c].usable || kChordEdgesPerRow * p.outlines[c].edges.size() > p.heights[c][r] * scale)
+    return true;
+  const int side = p.resolution - 2 * p.border;
+  const std::size_t own = rasterized_turn(p, c, r);
+  MaskChords mask = mask_chords(p.outlines[c], p.rotations[c][own], scale, side + 1, kChordRows);
+  if (mask.width == 0) return true;  // no mask at all: cached_mask says so
+  if (own != r)                      // a half turn's mask is the other one's reflected
+    for (MaskChord& chord : mask.chords) chord.row = mask.height - 1 - chord.row;
+  return coverage.may_hold_below(mask.chords, mask.height, p.border, p.resolution - 1 - p.border, p.step,
+                                 max_top);
+}
+
 //! One turn of a chart: where its mask goes lowest, when it goes anywhere (top: the mask's top there).
 struct Candidate {
   std::optional<Spot> spot;
@@ -268,6 +292,7 @@ Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& cov
     // A turn whose mask is taller than the lowest top above the floor cannot beat it (a texel of slack for
     // the rounding of the mask's own height).
     if (lo + p.heights[c][r] * scale - 1.0 > lowest_top.load()) return;
+    if (!cached[r] && !may_beat(p, coverage, c, r, scale, lowest_top.load())) return;
     const RotatedMask& m = cached_mask(p, c, r, scale, cached)->mask;
     if (m.width == 0) return;
     auto spot = coverage.find(m, lo, hi, p.step, lowest_top);

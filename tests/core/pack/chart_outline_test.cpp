@@ -106,6 +106,31 @@ TEST(ChartOutline, MaskSizeIsTheRasterizedMasksSize) {
   }
 }
 
+// The packer rules turns out by their chords before rasterizing them: every chord texel must be in the mask
+// (or a turn that fits could be skipped), and about half their rows' longest runs or more (or they rule out
+// little).
+TEST(ChartOutline, ChordsLieInTheMask) {
+  const Shape s = curved_patch(40);
+  const ChartOutline outline = outline_of(s.points, s.triangles);
+  ASSERT_TRUE(outline.usable);
+  for (double rotation : {0.0, 0.3, 1.9, 4.4})
+    for (double scale : {3.0, 17.0, 60.0}) {
+      const ChartMask mask = rasterize_outline(outline, rotation, scale, 1 << 20);
+      const MaskChords found = mask_chords(outline, rotation, scale, 1 << 20, 7);
+      ASSERT_EQ(found.width, mask.bits.width());
+      ASSERT_EQ(found.height, mask.bits.height());
+      ASSERT_FALSE(found.chords.empty());
+      for (const MaskChord& chord : found.chords) {
+        int longest = 0;  // the row's longest run of set texels
+        for (int x = 0, run = 0; x < mask.bits.width(); ++x)
+          longest = std::max(longest, run = mask.bits.get(x, chord.row) ? run + 1 : 0);
+        for (int x = chord.a; x <= chord.b; ++x)
+          ASSERT_TRUE(mask.bits.get(x, chord.row)) << "rotation " << rotation << " scale " << scale;
+        EXPECT_GE(2 * chord.length() + 4, longest) << "rotation " << rotation << " scale " << scale;
+      }
+    }
+}
+
 TEST(ChartOutline, ClockwiseChartsWorkToo) {
   Shape s = curved_patch(12);
   for (auto& t : s.triangles) std::swap(t[1], t[2]);

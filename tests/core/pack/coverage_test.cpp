@@ -83,6 +83,31 @@ TEST(Coverage, FindsWhatABruteForceScanFinds) {
   }
 }
 
+// best_turn skips a turn when its mask's chords (stretches the mask surely holds) find no rows below the
+// best top so far: that must never skip a spot the search finds, and it should skip some that it does not.
+TEST(Coverage, ChordsNeverRuleOutASpotTheSearchFinds) {
+  const int resolution = 160, gap = 2, lo = 2, hi = resolution - 3;
+  Coverage coverage(resolution, gap);
+  std::uint64_t state = 5;
+  int ruled_out = 0;
+  for (int k = 0; k < 60; ++k) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    const int w = 4 + static_cast<int>((state >> 33) % 30), h = 3 + static_cast<int>((state >> 45) % 25);
+    const ChartMask shape = blob(w, h, static_cast<int>((state >> 20) % 6));
+    const RotatedMask m = describe_mask(0.0, shape);
+    std::vector<MaskChord> chords;  // the longest run of a few rows: stretches the mask holds
+    for (std::size_t i = 0; i < m.widest_rows.size(); i += 4)
+      chords.push_back({m.widest_rows[i].first, 0, m.widest_rows[i].second - 1});
+    const auto found = coverage.find(m, lo, hi, 1, 1 << 30);
+    if (!found) continue;
+    const int top = found->y + m.height;
+    EXPECT_TRUE(coverage.may_hold_below(chords, m.height, lo, hi, 1, top)) << "chart " << k;
+    ruled_out += !coverage.may_hold_below(chords, m.height, lo, hi, 1, top - 1);  // found is the lowest
+    coverage.place(shape.bits.dilated(gap), found->x, found->y);
+  }
+  EXPECT_GT(ruled_out, 5);
+}
+
 TEST(Coverage, MaxTopBoundsTheSearch) {
   Coverage coverage(64, 1);
   const RotatedMask m = describe_mask(0.0, blob(10, 10, 0));
