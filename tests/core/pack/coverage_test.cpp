@@ -31,6 +31,13 @@ ChartMask blob(int w, int h, int notch) {
   return m;
 }
 
+//! The next blob of a random sequence kept in `state`: 4-33 x 3-27 texels, notched up to 5 wide.
+ChartMask next_blob(std::uint64_t& state) {
+  state = state * 6364136223846793005ull + 1442695040888963407ull;
+  const int w = 4 + static_cast<int>((state >> 33) % 30), h = 3 + static_cast<int>((state >> 45) % 25);
+  return blob(w, h, static_cast<int>((state >> 20) % 6));
+}
+
 bool same_bits(const Bitmap& a, const Bitmap& b) {
   if (a.width() != b.width() || a.height() != b.height()) return false;
   for (int y = 0; y < a.height(); ++y)
@@ -58,9 +65,7 @@ TEST(Coverage, FindsWhatABruteForceScanFinds) {
     std::uint64_t state = 99 + step;
     int placed = 0;
     for (int k = 0; k < 60; ++k) {
-      state = state * 6364136223846793005ull + 1442695040888963407ull;
-      const int w = 4 + static_cast<int>((state >> 33) % 30), h = 3 + static_cast<int>((state >> 45) % 25);
-      const ChartMask shape = blob(w, h, static_cast<int>((state >> 20) % 6));
+      const ChartMask shape = next_blob(state);
       const RotatedMask m = describe_mask(0.0, shape);
       ASSERT_TRUE(same_bits(m.bitmap(), shape.bits)) << "chart " << k;  // the runs are the mask
       const auto expected = brute_force(atlas, shape.bits, gap, lo, hi, step);
@@ -91,9 +96,7 @@ TEST(Coverage, ChordsNeverRuleOutASpotTheSearchFinds) {
   std::uint64_t state = 5;
   int ruled_out = 0;
   for (int k = 0; k < 60; ++k) {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    const int w = 4 + static_cast<int>((state >> 33) % 30), h = 3 + static_cast<int>((state >> 45) % 25);
-    const ChartMask shape = blob(w, h, static_cast<int>((state >> 20) % 6));
+    const ChartMask shape = next_blob(state);
     const RotatedMask m = describe_mask(0.0, shape);
     std::vector<MaskChord> chords;  // the longest run of a few rows: stretches the mask holds
     for (std::size_t i = 0; i < m.widest_rows.size(); i += 4)
