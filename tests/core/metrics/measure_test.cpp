@@ -103,6 +103,44 @@ TEST(MeasureAtlas, TouchingAlongAnEdgeIsNoOverlap) {
   EXPECT_EQ(measure(concat(concat(a, c), d)).overlapping_pairs, 0u);
 }
 
+//! The 8 x 8 grid over [0, 1]^2 mapped by xy, with the triangles right of its middle column on copies of
+//! their vertices there: an input split for its normals along a crease has two vertices at one point, and
+//! one chart gives both the same UV.
+UvLayout grid_split_down_the_middle() {
+  UvLayout l = mapped(fixtures::grid_plane(8, 8), xy);
+  const std::size_t vertices = l.positions.size();
+  std::vector<VertexIndex> copy(vertices, 0);
+  for (std::size_t v = 0; v < vertices; ++v)
+    if (std::abs(l.positions[v].x() - 0.5) < 1e-12)
+      copy[v] = static_cast<VertexIndex>(l.positions.size()), l.positions.push_back(l.positions[v]);
+  for (std::size_t t = 0; t < l.triangles.size(); ++t) {
+    const double cx = (l.corner_uv[3 * t].x() + l.corner_uv[3 * t + 1].x() + l.corner_uv[3 * t + 2].x()) / 3;
+    if (cx > 0.5)
+      for (VertexIndex& v : l.triangles[t])
+        if (copy[v] != 0) v = copy[v];
+  }
+  return l;
+}
+
+TEST(MeasureAtlas, ACreaseSplitInsideAChartNeedsNoExactSearch) {
+  // The boundary proves it free of overlaps once the copies at one UV are one vertex: with a cap of one
+  // exact test, a search would have stopped short and said so.
+  MetricsOptions one_test;
+  one_test.max_pair_tests = 1;
+  const auto m = measure(grid_split_down_the_middle(), one_test);
+  EXPECT_EQ(m.overlapping_pairs, 0u);
+  EXPECT_FALSE(m.overlaps_truncated);
+}
+
+TEST(MeasureAtlas, AChartStackedOnItsCopyStillOverlaps) {
+  // Every corner of the copy lies at a UV of the original, on other vertices: merged by UV, every edge is
+  // used twice one way, which the proof leaves to the exact search. Each triangle overlaps its own copy.
+  const UvLayout chart = grid_split_down_the_middle();
+  const auto m = measure(concat(chart, chart));
+  EXPECT_EQ(m.overlapping_pairs, chart.triangles.size());
+  EXPECT_FALSE(m.overlaps_truncated);
+}
+
 TEST(MeasureAtlas, FlippedTriangleInAChartOfThree) {
   // three triangles sharing edges; vertex 4's UV is folded back across edge 1-3.
   UvLayout l;
