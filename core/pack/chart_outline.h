@@ -39,8 +39,8 @@ struct MaskChord {
 
 //! Stretches of texels that rasterize_outline's mask surely holds, found without rasterizing: on up to `rows`
 //! rows spread over the mask, the longest chord of the chart at the row's center, a little inside the
-//! outline, longest first. Each of those mask rows holds a run at least as long, so a spot for the mask needs
-//! clear stretches that long on them. Costs the outline's edges, a small part of a rasterization when the
+//! outline, longest first. The mask holds every chord texel, so a spot for the mask is one for its chords
+//! (chord_mask). Costs the outline's edges, a small part of a rasterization when the
 //! outline has few edges for its mask's height. Precondition: outline.usable.
 struct MaskChords {
   int width = 0, height = 0;  //!< the mask's size (0 x 0: the turned chart fits no atlas)

@@ -102,6 +102,19 @@ RotatedMask half_turned(const RotatedMask& m, double rotation) {
   return out;
 }
 
+RotatedMask chord_mask(const MaskChords& chords, bool half_turn) {
+  RotatedMask out;
+  out.width = chords.width, out.height = chords.height;
+  for (const MaskChord& c : chords.chords) {  // longest first, as a mask's runs and widest rows go
+    const MaskRun run =
+        half_turn ? MaskRun{chords.height - 1 - c.row, chords.width - 1 - c.b, chords.width - 1 - c.a}
+                  : MaskRun{c.row, c.a, c.b};
+    out.runs.push_back(run);
+    out.widest_rows.emplace_back(run.row, run.length());
+  }
+  return out;
+}
+
 Bitmap RotatedMask::bitmap() const {
   Bitmap out(width, height);
   for (const MaskRun& r : runs) out.set_run(r.row, r.a, r.b);
@@ -114,15 +127,6 @@ Coverage::Coverage(int resolution, int gap)
 void Coverage::place(const Bitmap& dilated, int x, int y) {
   bits_.blit(dilated, x, y);
   for (int r = y; r < y + dilated.height(); ++r) free_run_[r] = bits_.longest_clear_run(r);
-}
-
-bool Coverage::may_hold_below(const std::vector<MaskChord>& chords, int height, int lo, int hi, int step,
-                              int max_top) const {
-  for (int y = align_up(lo, step); y + height - 1 <= hi && y + height <= max_top; y += step)
-    if (std::all_of(chords.begin(), chords.end(),
-                    [&](const MaskChord& c) { return free_run_[y + c.row + gap_] >= c.length(); }))
-      return true;
-  return false;
 }
 
 bool Coverage::rows_can_hold(const RotatedMask& m, int y) const {
@@ -147,11 +151,11 @@ int Coverage::next_by_runs(const RotatedMask& m, int& hint, int x, int y, int st
 }
 
 template <class Bound>
-std::optional<Spot> Coverage::find_below(const RotatedMask& m, int lo, int hi, int step,
-                                         const Bound& max_top) const {
+std::optional<Spot> Coverage::find_below(const RotatedMask& m, int lo, int hi, int step, const Bound& max_top,
+                                         int first_row) const {
   const int w = m.width, h = m.height;
   int hint = 0;
-  for (int y = align_up(lo, step); y + h - 1 <= hi && y + h <= max_top(); y += step) {
+  for (int y = align_up(std::max(lo, first_row), step); y + h - 1 <= hi && y + h <= max_top(); y += step) {
     if (!rows_can_hold(m, y)) continue;
     for (int x = align_up(lo, step); x + w - 1 <= hi;) {
       const int next = next_by_runs(m, hint, x, y, step);
@@ -162,13 +166,16 @@ std::optional<Spot> Coverage::find_below(const RotatedMask& m, int lo, int hi, i
   return std::nullopt;
 }
 
-std::optional<Spot> Coverage::find(const RotatedMask& m, int lo, int hi, int step, int max_top) const {
-  return find_below(m, lo, hi, step, [max_top] { return max_top; });
+std::optional<Spot> Coverage::find(const RotatedMask& m, int lo, int hi, int step, int max_top,
+                                   int first_row) const {
+  return find_below(
+      m, lo, hi, step, [max_top] { return max_top; }, first_row);
 }
 
 std::optional<Spot> Coverage::find(const RotatedMask& m, int lo, int hi, int step,
-                                   const std::atomic<int>& max_top) const {
-  return find_below(m, lo, hi, step, [&max_top] { return max_top.load(std::memory_order_relaxed); });
+                                   const std::atomic<int>& max_top, int first_row) const {
+  return find_below(
+      m, lo, hi, step, [&max_top] { return max_top.load(std::memory_order_relaxed); }, first_row);
 }
 
 }  // namespace unfold

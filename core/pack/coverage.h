@@ -47,6 +47,13 @@ RotatedMask describe_mask(double rotation, ChartMask mask);
 //! rows are describe_mask's of the reflected bits, without rasterizing or scanning.
 RotatedMask half_turned(const RotatedMask& m, double rotation);
 
+//! A stand-in for a mask not rasterized yet: the mask's chords (mask_chords) as its only runs, in a frame of
+//! the mask's size; `half_turn`: for the mask of the chords' turn reflected (half_turned). The mask holds
+//! every chord texel, so each of its spots is one of the stand-in's: a search for the stand-in tells where
+//! the mask cannot go (nowhere before the stand-in's spot), at the cost of a few runs instead of a
+//! rasterization and all of the mask's runs.
+RotatedMask chord_mask(const MaskChords& chords, bool half_turn);
+
 //! The multiple of `step` (a power of two) at or above v: with v = lo, the first origin Coverage::find tries,
 //! where any mask that fits goes on an empty atlas.
 inline int align_up(int v, int step) { return (v + step - 1) & ~(step - 1); }
@@ -64,19 +71,13 @@ class Coverage {
   Coverage(int resolution, int gap);
 
   //! The lowest, then leftmost origin for `m` in [lo, hi]^2 with y + height <= max_top, origins on
-  //! multiples of `step`.
-  std::optional<Spot> find(const RotatedMask& m, int lo, int hi, int step, int max_top) const;
+  //! multiples of `step`, on rows from `first_row` up (a row below it surely holds no spot).
+  std::optional<Spot> find(const RotatedMask& m, int lo, int hi, int step, int max_top,
+                           int first_row = 0) const;
   //! The same, with a bound that other searches may lower while this one runs: it is read at every row, so a
   //! search stops as soon as it cannot beat what another found.
-  std::optional<Spot> find(const RotatedMask& m, int lo, int hi, int step,
-                           const std::atomic<int>& max_top) const;
-
-  //! False when no origin row y in [lo, hi] (on multiples of `step`) with y + height <= max_top has, under
-  //! each of the `chords` (mask rows and lengths), a clear stretch as long on its atlas row: then no mask of
-  //! that height whose rows hold such runs finds a spot below max_top. For a mask not rasterized yet
-  //! (mask_chords).
-  bool may_hold_below(const std::vector<MaskChord>& chords, int height, int lo, int hi, int step,
-                      int max_top) const;
+  std::optional<Spot> find(const RotatedMask& m, int lo, int hi, int step, const std::atomic<int>& max_top,
+                           int first_row = 0) const;
 
   //! ORs in a mask dilated by the gap (its origin gap texels below and left of the mask's own).
   void place(const Bitmap& dilated, int x, int y);
@@ -93,7 +94,8 @@ class Coverage {
   //! when every run lands on clear texels at x (the mask fits there). `hint` becomes the run that failed.
   int next_by_runs(const RotatedMask& m, int& hint, int x, int y, int step) const;
   template <class Bound>
-  std::optional<Spot> find_below(const RotatedMask& m, int lo, int hi, int step, const Bound& max_top) const;
+  std::optional<Spot> find_below(const RotatedMask& m, int lo, int hi, int step, const Bound& max_top,
+                                 int first_row) const;
 };
 
 }  // namespace unfold

@@ -40,10 +40,10 @@ constexpr int kMinCoarseResolution = 256;     //!< below this the search runs at
 constexpr double kPromotionStep = 0.01;       //!< the promoted search's steps of scale above the bisection's,
 constexpr int kMaxPromotionSteps = 10;        //!< at most this many,
 constexpr int kMaxPromotions = 8;             //!< each trying this many orders at most
-//! Rows of a mask whose chords tell, before it is rasterized, where it cannot go; tested when its outline
-//! has at most one edge per this many of its rows.
+//! Rows of a mask whose chords tell, before it is rasterized, where it cannot go; tested for masks at least
+//! this many rows tall.
 constexpr int kChordRows = 7;
-constexpr double kChordEdgesPerRow = 2.0;
+constexpr double kMinChordMaskRows = 16;
 
 //! A chart's mask at one turn and scale, and (once the chart is placed with it) the mask dilated by the gap.
 struct TurnMask {
@@ -202,24 +202,23 @@ std::shared_ptr<TurnMask> cached_mask(const Problem& p, std::size_t c, std::size
   return made;
 }
 
-//! False when chart c's turn r surely finds no spot with its top at or below `max_top`, told before its mask
-//! is made: each of the mask's chords needs a clear stretch as long on its row. Most turns lose to the first
-//! one searched (the one that won last time); the 5k sphere's pack made 622 masks, 432 this way.
-bool may_beat(const Problem& p, const Coverage& coverage, std::size_t c, std::size_t r, double scale,
-              int max_top) {
-  // The chords cost the outline's edges, a mask about twice its rows: an outline of many edges for its
-  // height (a scan's chart) costs about as much to test as to rasterize (spot, every turn tested: pack
-  // 2 ms slower).
-  if (!p.outlines[c].usable || kChordEdgesPerRow * p.outlines[c].edges.size() > p.heights[c][r] * scale)
-    return true;
+//! The first atlas row where chart c's turn r may find a spot with its top at or below `max_top`, told before
+//! its mask is made, or none when it surely finds none: its mask's chords, searched for as a mask
+//! (chord_mask), need a spot first. Most turns lose to the first one searched (the one that won last time).
+std::optional<int> first_row_that_may_hold(const Problem& p, const Coverage& coverage, std::size_t c,
+                                           std::size_t r, double scale, int max_top) {
+  // The chords cost the outline's edges and a search with a few runs: for a small mask about what its
+  // rasterization and search cost (the perforated plate's 492 charts, every turn tested: pack 52 -> 68 ms).
+  // An outline of many edges still pays for itself through the rows its search skips (spot's scan charts).
+  if (!p.outlines[c].usable || p.heights[c][r] * scale < kMinChordMaskRows) return p.border;
   const int side = p.resolution - 2 * p.border;
   const std::size_t own = rasterized_turn(p, c, r);
-  MaskChords mask = mask_chords(p.outlines[c], p.rotations[c][own], scale, side + 1, kChordRows);
-  if (mask.width == 0) return true;  // no mask at all: cached_mask says so
-  if (own != r)                      // a half turn's mask is the other one's reflected
-    for (MaskChord& chord : mask.chords) chord.row = mask.height - 1 - chord.row;
-  return coverage.may_hold_below(mask.chords, mask.height, p.border, p.resolution - 1 - p.border, p.step,
-                                 max_top);
+  const MaskChords chords = mask_chords(p.outlines[c], p.rotations[c][own], scale, side + 1, kChordRows);
+  if (chords.width == 0 || chords.chords.empty()) return p.border;  // cached_mask says what there is
+  const auto spot =
+      coverage.find(chord_mask(chords, own != r), p.border, p.resolution - 1 - p.border, p.step, max_top);
+  if (!spot) return std::nullopt;
+  return spot->y;
 }
 
 //! One turn of a chart: where its mask goes lowest, when it goes anywhere (top: the mask's top there).
@@ -292,10 +291,15 @@ Result<std::optional<Candidate>> best_turn(const Problem& p, const Coverage& cov
     // A turn whose mask is taller than the lowest top above the floor cannot beat it (a texel of slack for
     // the rounding of the mask's own height).
     if (lo + p.heights[c][r] * scale - 1.0 > lowest_top.load()) return;
-    if (!cached[r] && !may_beat(p, coverage, c, r, scale, lowest_top.load())) return;
+    int first_row = lo;
+    if (!cached[r]) {
+      const std::optional<int> from = first_row_that_may_hold(p, coverage, c, r, scale, lowest_top.load());
+      if (!from) return;
+      first_row = *from;
+    }
     const RotatedMask& m = cached_mask(p, c, r, scale, cached)->mask;
     if (m.width == 0) return;
-    auto spot = coverage.find(m, lo, hi, p.step, lowest_top);
+    auto spot = coverage.find(m, lo, hi, p.step, lowest_top, first_row);
     if (!spot) return;
     const int top = spot->y + m.height;
     if (top > lowest_top.load()) return;

@@ -88,27 +88,42 @@ TEST(Coverage, FindsWhatABruteForceScanFinds) {
   }
 }
 
-// best_turn skips a turn when its mask's chords (stretches the mask surely holds) find no rows below the
-// best top so far: that must never skip a spot the search finds, and it should skip some that it does not.
-TEST(Coverage, ChordsNeverRuleOutASpotTheSearchFinds) {
+// best_turn searches for a turn's chords as a mask before it rasterizes the turn: that search must never
+// find its spot after the mask's own (so the mask's search can start on its row), and it should rule out
+// some bounds that the mask cannot meet either.
+TEST(Coverage, AChordMaskNeverFindsItsSpotAfterTheMasks) {
   const int resolution = 160, gap = 2, lo = 2, hi = resolution - 3;
   Coverage coverage(resolution, gap);
   std::uint64_t state = 5;
-  int ruled_out = 0;
+  int ruled_out = 0, rows_skipped = 0;
+  auto before = [](const Spot& a, const Spot& b) { return a.y < b.y || (a.y == b.y && a.x <= b.x); };
   for (int k = 0; k < 60; ++k) {
     const ChartMask shape = next_blob(state);
     const RotatedMask m = describe_mask(0.0, shape);
-    std::vector<MaskChord> chords;  // the longest run of a few rows: stretches the mask holds
-    for (std::size_t i = 0; i < m.widest_rows.size(); i += 4)
-      chords.push_back({m.widest_rows[i].first, 0, m.widest_rows[i].second - 1});
-    const auto found = coverage.find(m, lo, hi, 1, 1 << 30);
-    if (!found) continue;
-    const int top = found->y + m.height;
-    EXPECT_TRUE(coverage.may_hold_below(chords, m.height, lo, hi, 1, top)) << "chart " << k;
-    ruled_out += !coverage.may_hold_below(chords, m.height, lo, hi, 1, top - 1);  // found is the lowest
-    coverage.place(shape.bits.dilated(gap), found->x, found->y);
+    const RotatedMask turned = half_turned(m, std::numbers::pi);
+    MaskChords chords{m.width, m.height, {}};  // every third run: stretches the mask holds where they are
+    for (std::size_t i = 0; i < m.runs.size(); i += 3)
+      chords.chords.push_back({m.runs[i].row, m.runs[i].a, m.runs[i].b});
+    for (bool half : {false, true}) {
+      const RotatedMask& mask = half ? turned : m;
+      const auto found = coverage.find(mask, lo, hi, 1, 1 << 30);
+      if (!found) continue;
+      const RotatedMask stand_in = chord_mask(chords, half);
+      const auto probe = coverage.find(stand_in, lo, hi, 1, 1 << 30);
+      ASSERT_TRUE(probe.has_value()) << "chart " << k;
+      EXPECT_TRUE(before(*probe, *found)) << "chart " << k << (half ? " half turned" : "");
+      const auto from_probe = coverage.find(mask, lo, hi, 1, 1 << 30, probe->y);
+      ASSERT_TRUE(from_probe.has_value()) << "chart " << k;
+      EXPECT_EQ(from_probe->x, found->x) << "chart " << k;
+      EXPECT_EQ(from_probe->y, found->y) << "chart " << k;
+      rows_skipped += probe->y > lo;
+      ruled_out += !coverage.find(stand_in, lo, hi, 1, found->y + mask.height - 1);  // found is the lowest
+    }
+    const auto placed = coverage.find(m, lo, hi, 1, 1 << 30);
+    if (placed) coverage.place(shape.bits.dilated(gap), placed->x, placed->y);
   }
   EXPECT_GT(ruled_out, 5);
+  EXPECT_GT(rows_skipped, 20);
 }
 
 TEST(Coverage, MaxTopBoundsTheSearch) {
