@@ -34,7 +34,9 @@ constexpr std::uint8_t kHasUv = 1, kZero3d = 2, kDegenerateUv = 4, kIncluded = 8
 //! How long a figures task that is done waits for the chart labels to help with the page raster: the labels
 //! come a millisecond or two after the other tasks on a small mesh, and the raster then takes several.
 constexpr std::chrono::milliseconds kRasterPatience{20};
-constexpr std::size_t kTrianglesPerTask = 1 << 16;  //!< triangles classified per task (each polls once)
+//! Triangles classified per task (each polls once): small enough that two threads share a small mesh's
+//! (the 9k-triangle torus: 1.9 -> 1.2 ms).
+constexpr std::size_t kTrianglesPerTask = 1 << 12;
 
 //! Everything measured per triangle, plus the welding and chart labels.
 struct Analysis {
