@@ -1,6 +1,7 @@
 #include "metrics/boundary_certificate.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <tuple>
@@ -175,6 +176,30 @@ bool boundary_proves_no_overlap(std::span<const Triangle> triangles, std::span<c
   std::vector<Loop> loops;
   return boundary_edges(triangles, uv.size(), segments, next) && boundary_loops(uv, next, positive, loops) &&
          boundary_is_simple(uv, segments) && outlines_uncovered(uv, loops);
+}
+
+bool boundary_at_one_uv_proves_no_overlap(std::span<const Triangle> triangles,
+                                          std::span<const Eigen::Vector2d> uv, bool positive) {
+  // Open addressing on the UV's bits, at most half full; -0.0 and 0.0 may stay apart, which only costs
+  // proofs.
+  std::vector<VertexIndex> slot(std::bit_ceil(std::max<std::size_t>(2 * uv.size(), 16)), kNone);
+  std::vector<VertexIndex> merged(uv.size(), kNone);  // per vertex: its vertex at one UV
+  std::vector<Eigen::Vector2d> at;
+  const std::size_t mask = slot.size() - 1;
+  auto vertex_at = [&](VertexIndex v) {
+    if (merged[v] != kNone) return merged[v];
+    const Eigen::Vector2d& c = uv[v];
+    const std::uint64_t hash = std::bit_cast<std::uint64_t>(c.x()) * 0x9E3779B97F4A7C15ull ^
+                               std::bit_cast<std::uint64_t>(c.y()) * 0xC2B2AE3D27D4EB4Full;
+    std::size_t i = (hash ^ (hash >> 29)) & mask;
+    while (slot[i] != kNone && at[slot[i]] != c) i = (i + 1) & mask;
+    if (slot[i] == kNone) slot[i] = static_cast<VertexIndex>(at.size()), at.push_back(c);
+    return merged[v] = slot[i];
+  };
+  std::vector<Triangle> renamed(triangles.size());
+  for (std::size_t t = 0; t < triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) renamed[t][k] = vertex_at(triangles[t][k]);
+  return boundary_proves_no_overlap(renamed, at, positive);
 }
 
 }  // namespace unfold::metrics_detail

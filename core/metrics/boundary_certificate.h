@@ -22,4 +22,11 @@ namespace unfold::metrics_detail {
 bool boundary_proves_no_overlap(std::span<const Triangle> triangles, std::span<const Eigen::Vector2d> uv,
                                 bool positive);
 
+//! The same proof with the vertices at exactly one UV point made one, whatever their indices. An input whose
+//! vertices are split for its normals (a CAD part's creases) keeps both copies inside a chart at one UV, and
+//! by index the proof sees a boundary along every such crease, touching itself. Merging them changes no
+//! covering number (the boundary's image in the plane is the same chain), so the proof stays sound.
+bool boundary_at_one_uv_proves_no_overlap(std::span<const Triangle> triangles,
+                                          std::span<const Eigen::Vector2d> uv, bool positive);
+
 }  // namespace unfold::metrics_detail

@@ -94,7 +94,8 @@ ChartGate check_chart(std::span<const Eigen::Vector3d> positions, std::span<cons
     if (!g.degenerate && (g.a2 > 0) != positive) ++gate.flipped;
   // A flip-free chart whose boundary proves it injective needs no pair search (about 10x faster on big charts).
   const bool clean = gate.flipped == 0 && gate.degenerate == 0;
-  if (!clean || !metrics_detail::boundary_proves_no_overlap(triangles, uv, positive)) {
+  if (!clean || !(metrics_detail::boundary_proves_no_overlap(triangles, uv, positive) ||
+                  metrics_detail::boundary_at_one_uv_proves_no_overlap(triangles, uv, positive))) {
     metrics_detail::OverlapSearchOptions search;
     search.stop_at_first = true;
     search.max_tests = ~std::uint64_t{0};

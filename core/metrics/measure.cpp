@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -367,55 +366,13 @@ void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics&
   }
 }
 
-//! UV vertex ids for the boundary proof: one per vertex index and exact UV, so that a vertex on a seam is
-//! one id on each side.
-class IdsByVertexAndUv {
- public:
-  explicit IdsByVertexAndUv(const UvLayout& layout) : first_(layout.positions.size(), kNone) {}
-  std::uint32_t operator()(VertexIndex v, const Eigen::Vector2d& c) {
-    std::uint32_t id = first_[v];
-    while (id != kNone && uv[id] != c) id = next_[id];
-    if (id != kNone) return id;
-    next_.push_back(first_[v]);
-    first_[v] = static_cast<std::uint32_t>(uv.size());
-    uv.push_back(c);
-    return first_[v];
-  }
-  std::vector<Eigen::Vector2d> uv;
-
- private:
-  std::vector<std::uint32_t> first_, next_;  //!< per vertex its first id; per id the vertex's next
-};
-
-//! UV vertex ids for the boundary proof: one per exact UV, whatever the vertex indices. An input whose
-//! vertices are split for its normals (a CAD part's creases) keeps both copies inside a chart at one UV, and
-//! by index the proof sees a boundary along every such crease. Merging them changes no covering number (the
-//! boundary's image in the plane is the same chain), so the proof stays sound.
-class IdsByUv {
- public:
-  explicit IdsByUv(std::size_t corners)
-      : slot_(std::bit_ceil(std::max<std::size_t>(2 * corners, 16)), kNone) {}  // at most half full
-  std::uint32_t operator()(VertexIndex, const Eigen::Vector2d& c) {
-    const std::uint64_t hash = std::bit_cast<std::uint64_t>(c.x()) * 0x9E3779B97F4A7C15ull ^
-                               std::bit_cast<std::uint64_t>(c.y()) * 0xC2B2AE3D27D4EB4Full;
-    const std::size_t mask = slot_.size() - 1;
-    std::size_t i = (hash ^ (hash >> 29)) & mask;
-    while (slot_[i] != kNone && uv[slot_[i]] != c) i = (i + 1) & mask;  // open addressing
-    if (slot_[i] == kNone) slot_[i] = static_cast<std::uint32_t>(uv.size()), uv.push_back(c);
-    return slot_[i];
-  }
-  std::vector<Eigen::Vector2d> uv;
-
- private:
-  std::vector<std::uint32_t> slot_;
-};
-
 //! Whether the boundary of the searched triangles proves them free of overlaps (boundary_certificate.h): all
-//! of one orientation, corners the same vertex where `ids` gives them one id. Reads only the layout and the
-//! flags, so it runs beside the welding of the other figures; a layout it cannot vouch for goes to the
-//! exact search.
-template <class Ids>
-bool boundary_proves_no_overlap(const UvLayout& layout, const std::vector<std::uint8_t>& flags, Ids ids) {
+//! of one orientation, corners sharing a vertex where they share its index and exactly its UV, and failing
+//! that, where they share a UV. Reads only the layout and the flags, so it runs beside the welding of the
+//! other figures; a layout it cannot vouch for goes to the exact search.
+bool boundary_proves_no_overlap(const UvLayout& layout, const std::vector<std::uint8_t>& flags) {
+  std::vector<std::uint32_t> first_id(layout.positions.size(), kNone), next_id;  // per vertex: its UV ids
+  std::vector<Eigen::Vector2d> uv;
   std::vector<Triangle> triangles;
   int orientation = 0;
   for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
@@ -424,16 +381,23 @@ bool boundary_proves_no_overlap(const UvLayout& layout, const std::vector<std::u
     if (orientation != 0 && sign != orientation) return false;
     orientation = sign;
     Triangle tri;
-    for (int k = 0; k < 3; ++k) tri[k] = ids(layout.triangles[t][k], layout.corner_uv[3 * t + k]);
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2d& c = layout.corner_uv[3 * t + k];
+      std::uint32_t id = first_id[layout.triangles[t][k]];
+      while (id != kNone && uv[id] != c) id = next_id[id];
+      if (id == kNone) {
+        id = static_cast<std::uint32_t>(uv.size());
+        uv.push_back(c);
+        next_id.push_back(first_id[layout.triangles[t][k]]);
+        first_id[layout.triangles[t][k]] = id;
+      }
+      tri[k] = id;
+    }
     triangles.push_back(tri);
   }
-  return orientation != 0 && metrics_detail::boundary_proves_no_overlap(triangles, ids.uv, orientation > 0);
-}
-
-//! The boundary proof by vertex index, then (when that fails: a vertex split inside a chart, say) by UV.
-bool boundary_proves_no_overlap(const UvLayout& layout, const std::vector<std::uint8_t>& flags) {
-  if (boundary_proves_no_overlap(layout, flags, IdsByVertexAndUv(layout))) return true;
-  return boundary_proves_no_overlap(layout, flags, IdsByUv(3 * layout.triangles.size()));
+  if (orientation == 0) return false;
+  return metrics_detail::boundary_proves_no_overlap(triangles, uv, orientation > 0) ||
+         metrics_detail::boundary_at_one_uv_proves_no_overlap(triangles, uv, orientation > 0);
 }
 
 //! Reads only the layout and the triangles' flags, so it can run beside the other figures.

@@ -13,6 +13,7 @@
 namespace unfold {
 namespace {
 
+using metrics_detail::boundary_at_one_uv_proves_no_overlap;
 using metrics_detail::boundary_proves_no_overlap;
 
 struct FlatChart {
@@ -157,6 +158,62 @@ TEST(BoundaryCertificate, AgreesWithTheExactSearchOnJitteredCharts) {
     if (turns > 1.02) {
       EXPECT_FALSE(ok) << seed;
     }
+  }
+  EXPECT_GT(vouched, 25);
+}
+
+// grid(cols, rows, ...)'s chart with the vertices of grid column `column` copied, the cells right of it on
+// the copies: an input split for its normals along a crease gives a chart two vertices at each point of it,
+// at one UV.
+FlatChart split_at_column(FlatChart c, int cols, int rows, int column) {
+  std::vector<VertexIndex> copy(c.uv.size(), kNone);
+  for (int j = 0; j <= rows; ++j) {
+    const auto v = VertexIndex(j * (cols + 1) + column);
+    copy[v] = VertexIndex(c.uv.size());
+    c.uv.push_back(c.uv[v]);
+  }
+  for (std::size_t t = 0; t < c.triangles.size(); ++t)  // two triangles per cell, row by row
+    if (static_cast<int>(t / 2) % cols >= column)
+      for (VertexIndex& v : c.triangles[t])
+        if (copy[v] != kNone) v = copy[v];
+  return c;
+}
+
+TEST(BoundaryCertificate, MergedAtOneUvVouchesForAChartSplitAlongACrease) {
+  const FlatChart c =
+      split_at_column(grid(12, 7, [](double s, double t) { return Eigen::Vector2d(3 * s, t); }), 12, 7, 5);
+  EXPECT_FALSE(boundary_proves_no_overlap(c.triangles, c.uv, true))
+      << "by index: a boundary along the crease";
+  EXPECT_TRUE(boundary_at_one_uv_proves_no_overlap(c.triangles, c.uv, true));
+  EXPECT_EQ(overlapping_pairs(c), 0u);
+}
+
+TEST(BoundaryCertificate, MergedAtOneUvAgreesWithTheExactSearchOnSplitSpirals) {
+  // The jittered spirals, split along a crease: merged, the proof vouches for most of them, never for one
+  // that overlaps (past one turn, or a chart stacked on its copy).
+  int vouched = 0;
+  for (int seed = 0; seed < 40; ++seed) {
+    const double turns = 0.6 + 0.012 * seed;
+    FlatChart c = spiral(turns, 48, 3);
+    for (std::size_t v = 0; v < c.uv.size(); ++v) {
+      const double phase = 12.9898 * double(v) + 78.233 * seed;
+      c.uv[v] += 0.004 * Eigen::Vector2d(std::sin(phase), std::cos(1.7 * phase));
+    }
+    c = split_at_column(std::move(c), 48, 3, 7 + seed % 30);
+    const bool ok = boundary_at_one_uv_proves_no_overlap(c.triangles, c.uv, true);
+    vouched += ok;
+    if (ok) {
+      EXPECT_EQ(overlapping_pairs(c), 0u) << seed;
+    }
+    if (turns > 1.02) {
+      EXPECT_FALSE(ok) << seed;
+    }
+    FlatChart stacked = c;
+    const auto base = VertexIndex(c.uv.size());
+    stacked.uv.insert(stacked.uv.end(), c.uv.begin(), c.uv.end());
+    for (const Triangle& t : c.triangles)
+      stacked.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    EXPECT_FALSE(boundary_at_one_uv_proves_no_overlap(stacked.triangles, stacked.uv, true)) << seed;
   }
   EXPECT_GT(vouched, 25);
 }
