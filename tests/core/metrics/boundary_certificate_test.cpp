@@ -139,25 +139,40 @@ TEST(BoundaryCertificate, LeavesNonManifoldAndTouchingCasesToTheSearch) {
   EXPECT_FALSE(boundary_proves_no_overlap(doubled.triangles, doubled.uv, true));
 }
 
+// The turns of jittered_spiral(seed): 0.6 .. 1.07 over seeds 0 .. 39, the last few past one turn (they
+// overlap).
+double jittered_turns(int seed) { return 0.6 + 0.012 * seed; }
+
+// A 48 x 3 spiral of jittered_turns(seed) with a random-looking but deterministic jitter of its vertices,
+// kept flip-free by its size.
+FlatChart jittered_spiral(int seed) {
+  FlatChart c = spiral(jittered_turns(seed), 48, 3);
+  for (std::size_t v = 0; v < c.uv.size(); ++v) {
+    const double phase = 12.9898 * double(v) + 78.233 * seed;
+    c.uv[v] += 0.004 * Eigen::Vector2d(std::sin(phase), std::cos(1.7 * phase));
+  }
+  return c;
+}
+
+// A proof's answer for (a chart made from) jittered_spiral(seed), checked: the exact search finds nothing
+// where it vouches, and it never vouches past one turn.
+bool checked(bool proved, const FlatChart& c, int seed) {
+  if (proved) {
+    EXPECT_EQ(overlapping_pairs(c), 0u) << seed;
+  }
+  if (jittered_turns(seed) > 1.02) {
+    EXPECT_FALSE(proved) << seed;
+  }
+  return proved;
+}
+
 TEST(BoundaryCertificate, AgreesWithTheExactSearchOnJitteredCharts) {
   // Random-looking but deterministic jitter of a disc's vertices, kept flip-free by its size: whenever the
   // certificate vouches, the exact search finds nothing.
   int vouched = 0;
   for (int seed = 0; seed < 40; ++seed) {
-    const double turns = 0.6 + 0.012 * seed;  // 0.6 .. 1.07 turns: the last few overlap
-    FlatChart c = spiral(turns, 48, 3);
-    for (std::size_t v = 0; v < c.uv.size(); ++v) {
-      const double phase = 12.9898 * double(v) + 78.233 * seed;
-      c.uv[v] += 0.004 * Eigen::Vector2d(std::sin(phase), std::cos(1.7 * phase));
-    }
-    const bool ok = boundary_proves_no_overlap(c.triangles, c.uv, true);
-    vouched += ok;
-    if (ok) {
-      EXPECT_EQ(overlapping_pairs(c), 0u) << seed;
-    }
-    if (turns > 1.02) {
-      EXPECT_FALSE(ok) << seed;
-    }
+    const FlatChart c = jittered_spiral(seed);
+    vouched += checked(boundary_proves_no_overlap(c.triangles, c.uv, true), c, seed);
   }
   EXPECT_GT(vouched, 25);
 }
@@ -193,21 +208,8 @@ TEST(BoundaryCertificate, MergedAtOneUvAgreesWithTheExactSearchOnSplitSpirals) {
   // that overlaps (past one turn, or a chart stacked on its copy).
   int vouched = 0;
   for (int seed = 0; seed < 40; ++seed) {
-    const double turns = 0.6 + 0.012 * seed;
-    FlatChart c = spiral(turns, 48, 3);
-    for (std::size_t v = 0; v < c.uv.size(); ++v) {
-      const double phase = 12.9898 * double(v) + 78.233 * seed;
-      c.uv[v] += 0.004 * Eigen::Vector2d(std::sin(phase), std::cos(1.7 * phase));
-    }
-    c = split_at_column(std::move(c), 48, 3, 7 + seed % 30);
-    const bool ok = boundary_at_one_uv_proves_no_overlap(c.triangles, c.uv, true);
-    vouched += ok;
-    if (ok) {
-      EXPECT_EQ(overlapping_pairs(c), 0u) << seed;
-    }
-    if (turns > 1.02) {
-      EXPECT_FALSE(ok) << seed;
-    }
+    const FlatChart c = split_at_column(jittered_spiral(seed), 48, 3, 7 + seed % 30);
+    vouched += checked(boundary_at_one_uv_proves_no_overlap(c.triangles, c.uv, true), c, seed);
     FlatChart stacked = c;
     const auto base = VertexIndex(c.uv.size());
     stacked.uv.insert(stacked.uv.end(), c.uv.begin(), c.uv.end());
