@@ -36,6 +36,23 @@ void bucket_sort(std::vector<T>& records, std::size_t buckets, Key key, Less les
       std::sort(records.begin() + start[b], records.begin() + start[b + 1], less);
 }
 
+//! The records `emit` makes, in bucket_sort's order, each made straight into its bucket: emit(sink) runs
+//! twice (to count, then to place) and must pass sink the same records in the same order both times. The
+//! records are held once, where a vector made first and then bucket_sorted is held twice: a 1.4M-triangle
+//! mesh's 4.2M seam records are 100 MB, each time in fresh pages.
+template <class T, class Emit, class Key, class Less>
+std::vector<T> bucket_sorted(std::size_t buckets, const Emit& emit, Key key, Less less) {
+  std::vector<std::uint32_t> start(buckets + 1, 0);
+  emit([&](const T& r) { ++start[key(r) + 1]; });
+  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  std::vector<T> out(start[buckets]);
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  emit([&](const T& r) { out[fill[key(r)]++] = r; });
+  for (std::size_t b = 0; b < buckets; ++b)
+    if (start[b + 1] - start[b] > 1) std::sort(out.begin() + start[b], out.begin() + start[b + 1], less);
+  return out;
+}
+
 //! Indices 0 .. n-1 grouped by a small key, in index order within a group (a counting pass): group k is
 //! items[start[k] .. start[k + 1]). For records that only need grouping, this moves 4-byte indices where a
 //! sort would move the records.

@@ -35,14 +35,14 @@ bool boundary_edges(std::span<const Triangle> triangles, std::size_t vertices, s
   struct Use {
     VertexIndex from, to;
   };
-  std::vector<Use> uses;
-  uses.reserve(3 * triangles.size());
-  for (const Triangle& t : triangles)
-    for (int k = 0; k < 3; ++k) uses.push_back({t[k], t[(k + 1) % 3]});
+  auto emit = [&](const auto& sink) {
+    for (const Triangle& t : triangles)
+      for (int k = 0; k < 3; ++k) sink(Use{t[k], t[(k + 1) % 3]});
+  };
   // By undirected edge (lower vertex first), each edge's uses together.
   const auto lower = [](const Use& u) { return std::min(u.from, u.to); };
   const auto upper = [](const Use& u) { return std::max(u.from, u.to); };
-  bucket_sort(uses, vertices, lower, [&](const Use& a, const Use& b) {
+  const std::vector<Use> uses = bucket_sorted<Use>(vertices, emit, lower, [&](const Use& a, const Use& b) {
     return std::tuple(lower(a), upper(a), a.from) < std::tuple(lower(b), upper(b), b.from);
   });
   next.assign(vertices, kNone);

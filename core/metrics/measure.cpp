@@ -236,18 +236,20 @@ Status label_charts(const UvLayout& layout, Analysis& an, const RunContext& run)
   struct EdgeRecord {
     std::uint32_t a, b, t;
   };
-  std::vector<EdgeRecord> edges;
-  edges.reserve(3 * n);
-  for (std::size_t t = 0; t < n; ++t) {
-    if (!(an.flags[t] & kHasUv)) continue;
-    for (int e = 0; e < 3; ++e) {
-      const auto a = an.corner_id[3 * t + e], b = an.corner_id[3 * t + (e + 1) % 3];
-      if (a != b) edges.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(t)});
+  auto emit = [&](const auto& sink) {
+    for (std::size_t t = 0; t < n; ++t) {
+      if (!(an.flags[t] & kHasUv)) continue;
+      for (int e = 0; e < 3; ++e) {
+        const auto a = an.corner_id[3 * t + e], b = an.corner_id[3 * t + (e + 1) % 3];
+        if (a != b) sink(EdgeRecord{std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(t)});
+      }
     }
-  }
-  bucket_sort(
-      edges, layout.corner_uv.size(), [](const EdgeRecord& r) { return r.a; },
-      [](const EdgeRecord& x, const EdgeRecord& y) { return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t); });
+  };
+  const std::vector<EdgeRecord> edges = bucket_sorted<EdgeRecord>(
+      layout.corner_uv.size(), emit, [](const EdgeRecord& r) { return r.a; },
+      [](const EdgeRecord& x, const EdgeRecord& y) {
+        return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t);
+      });
   UNFOLD_RETURN_IF_ERROR(run.check());
   std::vector<std::uint32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0u);
@@ -305,24 +307,24 @@ double seam_length(const UvLayout& layout, const Analysis& an) {
   struct SeamRecord {
     std::uint32_t pa, pb, ua, ub, chart, corner;
   };
-  std::vector<SeamRecord> recs;
-  recs.reserve(layout.corner_uv.size());
-  for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
-    if (!(an.flags[t] & kHasUv)) continue;
-    for (std::uint32_t e = 0; e < 3; ++e) {
-      const std::uint32_t ca = static_cast<std::uint32_t>(3 * t + e),
-                          cb = static_cast<std::uint32_t>(3 * t + (e + 1) % 3);
-      const auto a = an.position_id[layout.triangles[t][e]],
-                 b = an.position_id[layout.triangles[t][(e + 1) % 3]];
-      if (a == b) continue;
-      if (a < b)
-        recs.push_back({a, b, an.corner_id[ca], an.corner_id[cb], an.chart[t], ca});
-      else
-        recs.push_back({b, a, an.corner_id[cb], an.corner_id[ca], an.chart[t], ca});
+  auto emit = [&](const auto& sink) {
+    for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
+      if (!(an.flags[t] & kHasUv)) continue;
+      for (std::uint32_t e = 0; e < 3; ++e) {
+        const std::uint32_t ca = static_cast<std::uint32_t>(3 * t + e),
+                            cb = static_cast<std::uint32_t>(3 * t + (e + 1) % 3);
+        const auto a = an.position_id[layout.triangles[t][e]],
+                   b = an.position_id[layout.triangles[t][(e + 1) % 3]];
+        if (a == b) continue;
+        if (a < b)
+          sink(SeamRecord{a, b, an.corner_id[ca], an.corner_id[cb], an.chart[t], ca});
+        else
+          sink(SeamRecord{b, a, an.corner_id[cb], an.corner_id[ca], an.chart[t], ca});
+      }
     }
-  }
-  bucket_sort(
-      recs, layout.positions.size(), [](const SeamRecord& r) { return r.pa; },
+  };
+  const std::vector<SeamRecord> recs = bucket_sorted<SeamRecord>(
+      layout.positions.size(), emit, [](const SeamRecord& r) { return r.pa; },
       [](const SeamRecord& x, const SeamRecord& y) {
         return std::tie(x.pa, x.pb, x.corner) < std::tie(y.pa, y.pb, y.corner);
       });

@@ -1,5 +1,5 @@
-// bucket_sort orders as std::sort does; counting_sort as std::stable_sort on the key; group_indices groups
-// indices by key, in index order, skipping some.
+// bucket_sort and bucket_sorted order as std::sort does; counting_sort as std::stable_sort on the key;
+// group_indices groups indices by key, in index order, skipping some.
 #include "common/bucket_sort.h"
 
 #include <gtest/gtest.h>
@@ -25,6 +25,27 @@ TEST(BucketSort, OrdersAsStdSortDoes) {
   bucket_sort(
       records, 17, [](const auto& r) { return std::size_t{r.first}; }, std::less<>());
   EXPECT_EQ(records, expected);
+}
+
+TEST(BucketSorted, MakesTheRecordsInStdSortsOrderFromTwoRuns) {
+  int runs = 0;
+  auto emit = [&runs](const auto& sink) {
+    ++runs;
+    std::uint64_t state = 11;
+    for (int i = 0; i < 500; ++i) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      sink(std::pair<std::uint32_t, int>{static_cast<std::uint32_t>((state >> 33) % 17),
+                                         static_cast<int>((state >> 45) % 100)});
+    }
+  };
+  std::vector<std::pair<std::uint32_t, int>> expected;
+  emit([&](const auto& r) { expected.push_back(r); });
+  std::sort(expected.begin(), expected.end());
+  runs = 0;
+  const auto sorted = bucket_sorted<std::pair<std::uint32_t, int>>(
+      17, emit, [](const auto& r) { return std::size_t{r.first}; }, std::less<>());
+  EXPECT_EQ(sorted, expected);
+  EXPECT_EQ(runs, 2);  // one to count, one to place
 }
 
 TEST(CountingSort, OrdersByKeyKeepingTheOrderWithinAKey) {
