@@ -27,13 +27,18 @@ std::vector<std::uint32_t> counting_sort(std::vector<T>& records, std::size_t bu
   return start;
 }
 
+//! Sorts each bucket records[start[b] .. start[b + 1]) by `less` on its own.
+template <class T, class Less>
+void sort_buckets(std::vector<T>& records, const std::vector<std::uint32_t>& start, Less less) {
+  for (std::size_t b = 0; b + 1 < start.size(); ++b)
+    if (start[b + 1] - start[b] > 1)
+      std::sort(records.begin() + start[b], records.begin() + start[b + 1], less);
+}
+
 //! Sorts `records` by `less`, where key(r) < buckets and key(a) < key(b) implies less(a, b).
 template <class T, class Key, class Less>
 void bucket_sort(std::vector<T>& records, std::size_t buckets, Key key, Less less) {
-  const std::vector<std::uint32_t> start = counting_sort(records, buckets, key);
-  for (std::size_t b = 0; b < buckets; ++b)
-    if (start[b + 1] - start[b] > 1)
-      std::sort(records.begin() + start[b], records.begin() + start[b + 1], less);
+  sort_buckets(records, counting_sort(records, buckets, key), less);
 }
 
 //! The records `emit` makes, in bucket_sort's order, each made straight into its bucket: emit(sink) runs
@@ -48,8 +53,7 @@ std::vector<T> bucket_sorted(std::size_t buckets, const Emit& emit, Key key, Les
   std::vector<T> out(start[buckets]);
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
   emit([&](const T& r) { out[fill[key(r)]++] = r; });
-  for (std::size_t b = 0; b < buckets; ++b)
-    if (start[b + 1] - start[b] > 1) std::sort(out.begin() + start[b], out.begin() + start[b + 1], less);
+  sort_buckets(out, start, less);
   return out;
 }
 
