@@ -49,7 +49,7 @@ struct Analysis {
   double sum_a3 = 0, sum_a2 = 0;
 };
 
-Status validate(const UvLayout& layout) {
+Status validate(const UvLayoutView& layout) {
   if (layout.corner_uv.size() != 3 * layout.triangles.size())
     return fail(Errc::invalid_argument, "metrics: corner_uv must hold 3 UVs per triangle");
   if (!layout.page.empty() && layout.page.size() != layout.triangles.size())
@@ -61,20 +61,20 @@ Status validate(const UvLayout& layout) {
   return {};
 }
 
-Corners3d corners_3d(const UvLayout& layout, std::size_t t) {
+Corners3d corners_3d(const UvLayoutView& layout, std::size_t t) {
   const auto& tri = layout.triangles[t];
   return {layout.positions[tri[0]], layout.positions[tri[1]], layout.positions[tri[2]]};
 }
 
-UvCorners corners_uv(const UvLayout& layout, std::size_t t) {
+UvCorners corners_uv(const UvLayoutView& layout, std::size_t t) {
   return {layout.corner_uv[3 * t], layout.corner_uv[3 * t + 1], layout.corner_uv[3 * t + 2]};
 }
 
 bool finite_uv(const Eigen::Vector2d& uv) { return std::isfinite(uv.x()) && std::isfinite(uv.y()); }
 
 //! Flags and Sander's distortion of triangles [first, last), their areas known.
-void classify_triangles(const UvLayout& layout, Analysis& an, double zero3, double zero2, std::size_t first,
-                        std::size_t last) {
+void classify_triangles(const UvLayoutView& layout, Analysis& an, double zero3, double zero2,
+                        std::size_t first, std::size_t last) {
   for (std::size_t t = first; t < last; ++t) {
     auto& f = an.flags[t];
     if (an.a3[t] == 0 || an.a3[t] <= zero3) f |= kZero3d;
@@ -95,7 +95,7 @@ void classify_triangles(const UvLayout& layout, Analysis& an, double zero3, doub
 }
 
 //! Areas, the zero / degenerate classification and Sander's per-triangle distortion.
-Status analyse_triangles(const UvLayout& layout, Analysis& an, const RunContext& run) {
+Status analyse_triangles(const UvLayoutView& layout, Analysis& an, const RunContext& run) {
   const std::size_t n = layout.triangles.size();
   an.flags.assign(n, 0);
   an.a3.assign(n, 0.0);
@@ -151,7 +151,7 @@ std::int64_t quantise(double x, double step) {
 }
 
 //! Positions on a grid of 1e-6 × the bbox diagonal of the referenced vertices.
-void weld_positions(const UvLayout& layout, Analysis& an) {
+void weld_positions(const UvLayoutView& layout, Analysis& an) {
   std::vector<char> referenced(layout.positions.size(), 0);
   for (const auto& t : layout.triangles)
     for (auto v : t) referenced[v] = 1;
@@ -177,7 +177,7 @@ void weld_positions(const UvLayout& layout, Analysis& an) {
 }
 
 //! UV extent over the corners of triangles with UVs.
-double uv_extent(const UvLayout& layout, const Analysis& an) {
+double uv_extent(const UvLayoutView& layout, const Analysis& an) {
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
   for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
     if (!(an.flags[t] & kHasUv)) continue;
@@ -191,7 +191,8 @@ double uv_extent(const UvLayout& layout, const Analysis& an) {
 
 //! The corners (3 t + k) of the triangles with UVs grouped by a key of their vertex, below `keys`.
 template <class KeyOfVertex>
-IndexGroups group_corners(const UvLayout& layout, const Analysis& an, std::size_t keys, KeyOfVertex key_of) {
+IndexGroups group_corners(const UvLayoutView& layout, const Analysis& an, std::size_t keys,
+                          KeyOfVertex key_of) {
   return group_indices(3 * layout.triangles.size(), keys, [&](std::size_t c) {
     return an.flags[c / 3] & kHasUv ? std::size_t{key_of(layout.triangles[c / 3][c % 3])} : kSkipIndex;
   });
@@ -200,7 +201,7 @@ IndexGroups group_corners(const UvLayout& layout, const Analysis& an, std::size_
 //! Corners on (quantised position, UV on a grid of 1e-6 × max(1, UV extent)), with the ids a sort of the
 //! keys (position id, u, v, corner) would give: only each position's few corners are sorted. Sorting the
 //! 4.2M key records of a 1.4M-triangle mesh, even bucketed on the position, took 1 s, half of the metrics.
-void weld_corners(const UvLayout& layout, Analysis& an) {
+void weld_corners(const UvLayoutView& layout, Analysis& an) {
   const double step = metrics_detail::kWeldRel * std::max(1.0, uv_extent(layout, an));
   const IndexGroups groups =
       group_corners(layout, an, layout.positions.size(), [&](VertexIndex v) { return an.position_id[v]; });
@@ -231,7 +232,7 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
 }
 
 //! Connected components through edges whose endpoints agree in quantised position and UV.
-Status label_charts(const UvLayout& layout, Analysis& an, const RunContext& run) {
+Status label_charts(const UvLayoutView& layout, Analysis& an, const RunContext& run) {
   const std::size_t n = layout.triangles.size();
   struct EdgeRecord {
     std::uint32_t a, b, t;
@@ -303,7 +304,7 @@ std::vector<ChartSums> chart_sums(const Analysis& an) {
 }
 
 //! Seams: edges welded by position whose triangles disagree on the UVs of the endpoints or on the chart.
-double seam_length(const UvLayout& layout, const Analysis& an) {
+double seam_length(const UvLayoutView& layout, const Analysis& an) {
   struct SeamRecord {
     std::uint32_t pa, pb, ua, ub, chart, corner;
   };
@@ -347,7 +348,7 @@ double seam_length(const UvLayout& layout, const Analysis& an) {
 
 //! Distinct (vertex, UV) pairs used by triangles with UVs (-0 and +0 alike), and how many lie inside
 //! [0,1]^2: per vertex, among its few corners, as weld_corners does (not one sort of every corner's record).
-void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics& m) {
+void count_uv_vertices(const UvLayoutView& layout, const Analysis& an, AtlasMetrics& m) {
   const IndexGroups groups =
       group_corners(layout, an, layout.positions.size(), [](VertexIndex v) { return v; });
   constexpr double tol = metrics_detail::kInsideTol;
@@ -372,7 +373,7 @@ void count_uv_vertices(const UvLayout& layout, const Analysis& an, AtlasMetrics&
 //! of one orientation, corners sharing a vertex where they share its index and exactly its UV, and failing
 //! that, where they share a UV. Reads only the layout and the flags, so it runs beside the welding of the
 //! other figures; a layout it cannot vouch for goes to the exact search.
-bool boundary_proves_no_overlap(const UvLayout& layout, const std::vector<std::uint8_t>& flags) {
+bool boundary_proves_no_overlap(const UvLayoutView& layout, const std::vector<std::uint8_t>& flags) {
   std::vector<std::uint32_t> first_id(layout.positions.size(), kNone), next_id;  // per vertex: its UV ids
   std::vector<Eigen::Vector2d> uv;
   std::vector<Triangle> triangles;
@@ -403,7 +404,7 @@ bool boundary_proves_no_overlap(const UvLayout& layout, const std::vector<std::u
 }
 
 //! Reads only the layout and the triangles' flags, so it can run beside the other figures.
-Result<metrics_detail::OverlapSearchResult> count_overlaps(const UvLayout& layout,
+Result<metrics_detail::OverlapSearchResult> count_overlaps(const UvLayoutView& layout,
                                                            const std::vector<std::uint8_t>& flags,
                                                            const MetricsOptions& options,
                                                            const RunContext& run) {
@@ -506,7 +507,7 @@ void density_figures(const std::vector<ChartSums>& charts, const MetricsOptions&
 }
 
 //! The page of each chart: that of its first triangle (a packer puts a chart on one page).
-std::vector<std::uint32_t> chart_pages(const UvLayout& layout, const Analysis& an) {
+std::vector<std::uint32_t> chart_pages(const UvLayoutView& layout, const Analysis& an) {
   std::vector<std::uint32_t> pages(an.charts, kNone);
   for (std::size_t t = 0; t < an.chart.size(); ++t)
     if (an.chart[t] != kNone && pages[an.chart[t]] == kNone) pages[an.chart[t]] = layout.page.empty() ? 0 : layout.page[t];
@@ -519,7 +520,7 @@ bool rasterized(const MetricsOptions& options) {
 }
 
 //! `raster_steps`: the started raster, when rasterized(options); null otherwise.
-Status packing_figures(const UvLayout& layout, const Analysis& an, const MetricsOptions& options,
+Status packing_figures(const UvLayoutView& layout, const Analysis& an, const MetricsOptions& options,
                        metrics_detail::PageRaster* raster_steps, AtlasMetrics& m, const RunContext& run) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   m.coverage = nan, m.gutter_texels = nan;
@@ -566,7 +567,7 @@ void count_triangles(const Analysis& an, AtlasMetrics& m) {
 }
 
 //! The figures that need the welded corners and the chart labels: charts, seams, density, packing.
-Status chart_level_figures(const UvLayout& layout, Analysis& an, const MetricsOptions& options,
+Status chart_level_figures(const UvLayoutView& layout, Analysis& an, const MetricsOptions& options,
                            AtlasMetrics& m, const RunContext& run) {
   weld_positions(layout, an);
   weld_corners(layout, an);
@@ -590,7 +591,7 @@ Status chart_level_figures(const UvLayout& layout, Analysis& an, const MetricsOp
 }
 
 //! One of the three groups of figures that read only the triangles' analysis (see measure_atlas).
-Status figures_task(std::size_t task, const UvLayout& layout, Analysis& an, const MetricsOptions& options,
+Status figures_task(std::size_t task, const UvLayoutView& layout, Analysis& an, const MetricsOptions& options,
                     AtlasMetrics& m, metrics_detail::OverlapSearchResult& overlaps, const RunContext& run) {
   if (task == 0) return chart_level_figures(layout, an, options, m, run);
   if (task == 2) {
@@ -616,7 +617,8 @@ Status guarded(const std::function<Status()>& task) {
 
 }  // namespace
 
-Result<AtlasMetrics> measure_atlas(const UvLayout& layout, const MetricsOptions& options, RunContext& run) {
+Result<AtlasMetrics> measure_atlas(const UvLayoutView& layout, const MetricsOptions& options,
+                                   RunContext& run) {
   UNFOLD_RETURN_IF_ERROR(validate(layout));
   if (options.resolution < 1) return fail(Errc::invalid_argument, "metrics: resolution must be positive");
   Analysis an;

@@ -26,6 +26,24 @@ struct UvLayout {
   bool udim = true;  //!< page p's UVs lie in [p, p+1) x [0, 1] (UDIM tiles); false: every page in [0, 1]^2
 };
 
+//! A UvLayout's arrays, not owned: the pipeline measures the arrays it keeps for the output in place (a copy
+//! of the 1.4M-triangle armadillo's was 100 MB of fresh pages). The arrays must outlive the view.
+struct UvLayoutView {
+  std::span<const Eigen::Vector3d> positions;
+  std::span<const Triangle> triangles;
+  std::span<const Eigen::Vector2d> corner_uv;
+  std::span<const std::uint32_t> page;
+  bool udim = true;
+
+  UvLayoutView() = default;
+  UvLayoutView(std::span<const Eigen::Vector3d> positions_, std::span<const Triangle> triangles_,
+               std::span<const Eigen::Vector2d> corner_uv_, std::span<const std::uint32_t> page_ = {},
+               bool udim_ = true)
+      : positions(positions_), triangles(triangles_), corner_uv(corner_uv_), page(page_), udim(udim_) {}
+  UvLayoutView(const UvLayout& l)  // NOLINT(google-explicit-constructor): a layout is measured as it is
+      : UvLayoutView(l.positions, l.triangles, l.corner_uv, l.page, l.udim) {}
+};
+
 struct MetricsOptions {
   int resolution = 1024;   //!< texel resolution for texel density
   bool overlaps = true;    //!< count overlapping triangle pairs (exact test, the costly part)
@@ -87,7 +105,8 @@ struct AtlasMetrics {
   static constexpr double kQcBinWidth = 1e-3;
 };
 
-Result<AtlasMetrics> measure_atlas(const UvLayout& layout, const MetricsOptions& options, RunContext& run);
+Result<AtlasMetrics> measure_atlas(const UvLayoutView& layout, const MetricsOptions& options,
+                                   RunContext& run);
 
 //! The file total: counts summed, distortion combined with 3D-area weights, packing efficiency the
 //! unweighted mean over atlases (as uvjudge does).

@@ -53,7 +53,7 @@ Edges edges_of(const TexelTriangle& t) {
 }
 
 //! The triangle's texel-space corners on its page, or false when it has no (finite, non-zero) area.
-bool to_texels(const UvLayout& layout, std::size_t t, int resolution, TexelTriangle& out) {
+bool to_texels(const UvLayoutView& layout, std::size_t t, int resolution, TexelTriangle& out) {
   const double offset = layout.udim && !layout.page.empty() ? static_cast<double>(layout.page[t]) : 0.0;
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector2d& uv = layout.corner_uv[3 * t + k];
@@ -289,7 +289,7 @@ class BandWindow {
 //! pair are those of one pass over the triangles.
 class PageBands {
  public:
-  PageBands(const UvLayout& layout, std::span<const std::uint32_t> chart,
+  PageBands(const UvLayoutView& layout, std::span<const std::uint32_t> chart,
             std::span<const std::uint32_t> triangles, int resolution)
       : layout_(layout), chart_(chart), resolution_(resolution) {
     const int r = resolution;
@@ -343,7 +343,7 @@ class PageBands {
   //! page's `best` (never above kCap2) give what a search from `best` gives.
   static constexpr int kCap2 = kRowsAbove * kRowsAbove + 1;
 
-  const UvLayout& layout_;
+  UvLayoutView layout_;
   std::span<const std::uint32_t> chart_;
   int resolution_;
   std::vector<Rows> rows_;
@@ -376,8 +376,8 @@ class PageBands {
 }  // namespace
 
 struct PageRaster::State {
-  State(const UvLayout& l, int r) : layout(l), resolution(r) {}
-  const UvLayout& layout;
+  State(const UvLayoutView& l, int r) : layout(l), resolution(r) {}
+  UvLayoutView layout;
   int resolution;
   std::span<const std::uint32_t> chart;
   std::vector<std::uint32_t> order;     //!< triangles by page, in input order within a page
@@ -389,14 +389,14 @@ struct PageRaster::State {
   bool abandoned = false;
 };
 
-PageRaster::PageRaster(const UvLayout& layout, int resolution)
+PageRaster::PageRaster(const UvLayoutView& layout, int resolution)
     : state_(std::make_unique<State>(layout, resolution)) {}
 
 PageRaster::~PageRaster() = default;
 
 void PageRaster::start(std::span<const std::uint32_t> chart) {
   State& s = *state_;
-  const UvLayout& layout = s.layout;
+  const UvLayoutView& layout = s.layout;
   const std::size_t n = layout.triangles.size();
   s.chart = chart;
   s.order.resize(n);

@@ -28,7 +28,7 @@ struct RasterFigures {
 //! rasterized, at `resolution` texels a side.
 class PageRaster {
  public:
-  PageRaster(const UvLayout& layout, int resolution);  //!< `layout` must outlive the raster
+  PageRaster(const UvLayoutView& layout, int resolution);  //!< its arrays must outlive the raster
   ~PageRaster();
   PageRaster(const PageRaster&) = delete;
   PageRaster& operator=(const PageRaster&) = delete;

@@ -41,14 +41,13 @@ Result<Scene> import_scene(const JobRequest& request, RunContext& run, StageTime
   return scene;
 }
 
-UvLayout layout_of(const ScenePrimitive& primitive, const PrimitiveAtlas& atlas, const JobOptions& options) {
-  UvLayout layout{primitive.mesh_data.positions, primitive.mesh_data.triangles, atlas.uv.corner_uv};
-  layout.page = atlas.page;
-  layout.udim = options.pack.pages == PageLayout::udim;
-  return layout;
+UvLayoutView layout_of(const ScenePrimitive& primitive, const PrimitiveAtlas& atlas,
+                       const JobOptions& options) {
+  return UvLayoutView(primitive.mesh_data.positions, primitive.mesh_data.triangles, atlas.uv.corner_uv,
+                      atlas.page, options.pack.pages == PageLayout::udim);
 }
 
-Result<AtlasMetrics> measure_layout(const UvLayout& layout, const JobOptions& options, RunContext& run) {
+Result<AtlasMetrics> measure_layout(const UvLayoutView& layout, const JobOptions& options, RunContext& run) {
   MetricsOptions metrics;
   metrics.resolution = options.pack.resolution;
   return measure_atlas(layout, metrics, run);
