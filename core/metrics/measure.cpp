@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -30,9 +29,6 @@ using metrics_detail::TriangleDistortion;
 using metrics_detail::UvCorners;
 
 constexpr std::uint8_t kHasUv = 1, kZero3d = 2, kDegenerateUv = 4, kIncluded = 8;
-//! How long a figures task that is done waits for the chart labels to help with the page raster: the labels
-//! come a millisecond or two after the other tasks on a small mesh, and the raster then takes several.
-constexpr std::chrono::milliseconds kRasterPatience{20};
 //! Triangles classified per task (each polls once): small enough that two threads share a small mesh's
 //! (the 9k-triangle torus: 1.9 -> 1.2 ms).
 constexpr std::size_t kTrianglesPerTask = 1 << 12;
@@ -566,13 +562,16 @@ void count_triangles(const Analysis& an, AtlasMetrics& m) {
   m.charts = an.charts;
 }
 
-//! The figures that need the welded corners and the chart labels: charts, seams, density, packing.
+//! The figures that need the welded corners and the chart labels: charts, seams, density, packing. The
+//! raster (when given) starts as soon as the labels are known: the other threads rasterize while this one
+//! sums the charts and measures the seams (on 1.4M triangles, a third of a second).
 Status chart_level_figures(const UvLayoutView& layout, Analysis& an, const MetricsOptions& options,
-                           AtlasMetrics& m, const RunContext& run) {
+                           metrics_detail::PageRaster* raster, AtlasMetrics& m, const RunContext& run) {
   weld_positions(layout, an);
   weld_corners(layout, an);
   UNFOLD_RETURN_IF_ERROR(run.check());
   UNFOLD_RETURN_IF_ERROR(label_charts(layout, an, run));
+  if (raster) raster->start(an.chart);
   count_triangles(an, m);
   const auto charts = chart_sums(an);
   for (const auto& c : charts) m.flipped += c.flipped;
@@ -592,8 +591,9 @@ Status chart_level_figures(const UvLayoutView& layout, Analysis& an, const Metri
 
 //! One of the three groups of figures that read only the triangles' analysis (see measure_atlas).
 Status figures_task(std::size_t task, const UvLayoutView& layout, Analysis& an, const MetricsOptions& options,
-                    AtlasMetrics& m, metrics_detail::OverlapSearchResult& overlaps, const RunContext& run) {
-  if (task == 0) return chart_level_figures(layout, an, options, m, run);
+                    metrics_detail::PageRaster* raster, AtlasMetrics& m,
+                    metrics_detail::OverlapSearchResult& overlaps, const RunContext& run) {
+  if (task == 0) return chart_level_figures(layout, an, options, raster, m, run);
   if (task == 2) {
     count_uv_vertices(layout, an, m);
     distortion_figures(an, m);
@@ -636,27 +636,27 @@ Result<AtlasMetrics> measure_atlas(const UvLayoutView& layout, const MetricsOpti
   std::optional<metrics_detail::PageRaster> raster;
   if (rasterized(options)) raster.emplace(layout, options.resolution);
   // A thread takes the figure tasks left before it helps: on two threads, a task left to whichever thread
-  // finishes first would otherwise wait for the whole raster, and the figures for it.
+  // finishes first would otherwise wait for the whole raster, and the figures for it. A thread with no task
+  // left waits for the labels: the thread that took the chart-level task (the first one taken) is on its way
+  // to starting the raster or abandoning it. On 1.4M triangles the labels came a second after the other
+  // tasks, and the raster ran on one thread when its helpers had given up waiting after 20 ms.
   constexpr std::size_t kTasks = 3;
   Status status[kTasks];
   std::atomic<std::size_t> next_task{0};
   const RunContext quiet = run.without_progress();
+  metrics_detail::PageRaster* const raster_steps = raster ? &*raster : nullptr;
   run.executor().parallel_for(kTasks, [&](std::size_t) {
     bool ok = true;
     for (std::size_t task; (task = next_task.fetch_add(1)) < kTasks;) {
-      status[task] = guarded([&] { return figures_task(task, layout, an, options, m, overlaps, quiet); });
-      if (raster && task == 0 && status[0])
-        status[0] = guarded([&]() -> Status {
-          raster->start(an.chart);
-          return {};
-        });
+      status[task] =
+          guarded([&] { return figures_task(task, layout, an, options, raster_steps, m, overlaps, quiet); });
       if (raster && task == 0 && !status[0]) raster->abandon();
       ok = ok && status[task];
     }
-    if (raster && ok) raster->help(quiet, kRasterPatience);
+    if (raster && ok) raster->help(quiet, /*wait=*/true);
   });
   for (const Status& s : status) UNFOLD_RETURN_IF_ERROR(s);
-  UNFOLD_RETURN_IF_ERROR(packing_figures(layout, an, options, raster ? &*raster : nullptr, m, quiet));
+  UNFOLD_RETURN_IF_ERROR(packing_figures(layout, an, options, raster_steps, m, quiet));
   m.fraction_inside = m.uv_vertices ? static_cast<double>(m.uv_inside) / m.uv_vertices : 1.0;
   m.packing_efficiency = m.uv_vertices && m.uv_inside == m.uv_vertices ? m.uv_area : 0.0;
   m.overlapping_pairs = overlaps.pairs;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <memory>
@@ -427,11 +428,14 @@ void PageRaster::abandon() {
   state_->begun.notify_all();
 }
 
-void PageRaster::help(const RunContext& run, std::chrono::milliseconds patience) {
+void PageRaster::help(const RunContext& run, bool wait) {
   State& s = *state_;
-  if (!s.started.load(std::memory_order_acquire)) {
+  if (wait && !s.started.load(std::memory_order_acquire)) {
+    // In slices, so that a cancelled or timed-out run stops waiting.
+    constexpr std::chrono::milliseconds kSlice{20};
     std::unique_lock lock(s.mutex);
-    s.begun.wait_for(lock, patience, [&] { return s.started.load() || s.abandoned; });
+    while (!s.begun.wait_for(lock, kSlice, [&] { return s.started.load() || s.abandoned; }))
+      if (!run.check()) return;
   }
   if (s.started.load(std::memory_order_acquire) && s.first) s.first->help(run);
 }

@@ -2,7 +2,6 @@
 //! The raster figures of an atlas, as uvjudge defines them (its README, "Packing" and "Gutter"), page by
 //! page: texel centers covered (coverage) and the smallest gap between two charts' touched texels (gutter).
 
-#include <chrono>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -39,9 +38,9 @@ class PageRaster {
   //! The starting thread gave up (an error before start()): helpers waiting for it stop waiting.
   void abandon();
   //! Rasterizes bands of the first page until none is left; any number of threads at once. Before start()
-  //! it waits up to `patience` for it, then goes on without it (a wait, never a deadlock, whichever order
-  //! an executor runs its tasks in).
-  void help(const RunContext& run, std::chrono::milliseconds patience = std::chrono::milliseconds(0));
+  //! it returns at once, or with `wait` it waits for start() or abandon(), or for the run to be stopped:
+  //! only a thread that knows another one is on its way to either may wait.
+  void help(const RunContext& run, bool wait = false);
   //! Once start() and every help() have returned: the remaining bands and pages (on the executor), and the
   //! figures.
   Result<RasterFigures> finish(const RunContext& run);

@@ -1,16 +1,19 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <set>
 #include <string>
+#include <thread>
 
 #include "layouts.h"
 #include "metrics/metrics.h"
 #include "metrics/metrics_json.h"
 #include "metrics/overlap_search.h"
+#include "metrics/page_raster.h"
 #include "metrics/uv_triangle.h"
 #include "pool/thread_pool.h"
 #include "support/fixtures.h"
@@ -284,6 +287,29 @@ TEST(MeasureAtlas, RasterFiguresAreTheSameOnAnyNumberOfThreads) {
       EXPECT_EQ(threaded->gutter_texels, serial.gutter_texels) << threads;
       EXPECT_EQ(threaded->pages, serial.pages) << threads;
     }
+  }
+}
+
+// A thread with no figures task left waits for the chart labels (metrics/page_raster.h): it returns once the
+// raster is started and rasterized, or given up, or the run stopped: each case hangs without its wake-up.
+TEST(PageRaster, AWaitingHelperReturnsOnStartAbandonOrCancel) {
+  using namespace std::chrono_literals;
+  const UvLayout layout = mapped(fixtures::grid_plane(4, 4), xy);  // the unit square: every center covered
+  const std::vector<std::uint32_t> chart(layout.triangles.size(), 0);
+  for (const char* event : {"start", "abandon", "cancel"}) {
+    SCOPED_TRACE(event);
+    metrics_detail::PageRaster raster(layout, 256);
+    RunContext run;
+    std::thread helper([&] { raster.help(run, /*wait=*/true); });
+    std::this_thread::sleep_for(50ms);  // longer than the wait's slice
+    if (event == std::string("start")) raster.start(chart);
+    if (event == std::string("abandon")) raster.abandon();
+    if (event == std::string("cancel")) run.cancel();
+    helper.join();
+    if (event != std::string("start")) continue;
+    auto figures = raster.finish(run);
+    ASSERT_TRUE(figures) << figures.error().message;
+    EXPECT_EQ(figures->covered, 256u * 256u);
   }
 }
 
