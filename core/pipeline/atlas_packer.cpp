@@ -19,34 +19,69 @@ struct MemberRange {
   std::size_t first = 0, count = 0;
 };
 
-// Writes the packed chart UVs to the corners of their faces (glTF v axis pointing down), each page shifted by
-// its index in u with pages "udim".
+//! The packed UV of vertex `local` of chart `flat`, packed as chart k (glTF v axis pointing down), shifted by
+//! `offset` in u (its page's index with pages "udim").
+Eigen::Vector2d packed_uv(const UnfoldedPrimitive& member, const FlatChart& flat, const PackResult& packed,
+                          std::size_t k, VertexIndex local, double offset) {
+  Eigen::Vector2d uv = packed.placements[k].apply(member.world_scale * flat.uv.uv[local], packed.scale);
+  uv.y() = 1.0 - uv.y();
+  uv.x() += offset;
+  return uv;
+}
+
+std::uint32_t page_of(const PackResult& packed, std::size_t k) {
+  return packed.page.empty() ? 0 : packed.page[k];
+}
+
+double page_offset(const PackOptions& options, std::uint32_t page) {
+  return options.pages == PageLayout::udim ? static_cast<double>(page) : 0.0;
+}
+
+// Writes the packed chart UVs to the corners of their faces. Each face is in one chart, so the charts are
+// written at once on the run's executor (the 1.4M-triangle armadillo's 4.2M corners took 0.2 s on one
+// thread).
 void assign_corner_uvs(const UnfoldedPrimitive& member, const std::vector<FlatChart>& charts,
                        const PackResult& packed, MemberRange range, const PackOptions& options,
-                       PrimitiveAtlas& out, std::vector<Eigen::Vector2d>& vertex_uv,
-                       std::vector<std::uint32_t>& vertex_page) {
+                       PrimitiveAtlas& out, const RunContext& run) {
   const Topology& topology = member.topology;
-  for (std::size_t c = 0; c < range.count; ++c) {
+  run.executor().parallel_for(range.count, [&](std::size_t c) {
     const std::size_t k = range.first + c;
     const Chart& chart = charts[c].chart;
-    const std::uint32_t page = packed.page.empty() ? 0 : packed.page[k];
-    const double offset = options.pages == PageLayout::udim ? static_cast<double>(page) : 0.0;
+    const std::uint32_t page = page_of(packed, k);
+    const double offset = page_offset(options, page);
     for (std::size_t t = 0; t < chart.triangles.size(); ++t) {
       const FaceIndex face = chart.to_mesh_face[t];
       out.page[face] = page;
       for (int j = 0; j < 3; ++j) {
         const VertexIndex local = chart.triangles[t][j];
-        Eigen::Vector2d uv =
-            packed.placements[k].apply(member.world_scale * charts[c].uv.uv[local], packed.scale);
-        uv.y() = 1.0 - uv.y();
-        uv.x() += offset;
+        const Eigen::Vector2d uv = packed_uv(member, charts[c], packed, k, local, offset);
         // Chart corners follow the face's corner order; match by welded vertex to be independent of it.
         for (int i = 0; i < 3; ++i)
           if (topology.faces[face][i] == chart.to_mesh_vertex[local]) out.uv.corner_uv[3 * face + i] = uv;
-        Eigen::Vector2d& first = vertex_uv[chart.to_mesh_vertex[local]];
-        if (std::isnan(first.x())) first = uv, vertex_page[chart.to_mesh_vertex[local]] = page;
       }
     }
+  });
+}
+
+//! Per welded vertex, the UV and page of its first corner in the charts' order (NaN when it is in no chart):
+//! where the corners of a degenerate face next to it go.
+void first_vertex_uvs(const UnfoldedPrimitive& member, const std::vector<FlatChart>& charts,
+                      const PackResult& packed, MemberRange range, const PackOptions& options,
+                      std::vector<Eigen::Vector2d>& vertex_uv, std::vector<std::uint32_t>& vertex_page) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  vertex_uv.assign(member.topology.positions.size(), Eigen::Vector2d(nan, nan));
+  vertex_page.assign(member.topology.positions.size(), 0);
+  for (std::size_t c = 0; c < range.count; ++c) {
+    const std::size_t k = range.first + c;
+    const Chart& chart = charts[c].chart;
+    const std::uint32_t page = page_of(packed, k);
+    for (const auto& triangle : chart.triangles)
+      for (const VertexIndex local : triangle) {
+        Eigen::Vector2d& first = vertex_uv[chart.to_mesh_vertex[local]];
+        if (!std::isnan(first.x())) continue;
+        first = packed_uv(member, charts[c], packed, k, local, page_offset(options, page));
+        vertex_page[chart.to_mesh_vertex[local]] = page;
+      }
   }
 }
 
@@ -147,11 +182,15 @@ Result<std::vector<PrimitiveAtlas>> pack_primitives(std::span<const UnfoldedPrim
     atlas.pages = packed->result.pages;
     atlas.uv.corner_uv.assign(3 * member.mesh->triangles.size(), Eigen::Vector2d(nan, nan));
     atlas.page.assign(member.mesh->triangles.size(), 0);
-    std::vector<Eigen::Vector2d> vertex_uv(member.topology.positions.size(), Eigen::Vector2d(nan, nan));
-    std::vector<std::uint32_t> vertex_page(member.topology.positions.size(), 0);
-    assign_corner_uvs(member, charts, packed->result, packed->ranges[m], options.pack, atlas, vertex_uv,
-                      vertex_page);
-    collapse_degenerate_faces(member.topology, options.pack, atlas, vertex_uv, vertex_page);
+    assign_corner_uvs(member, charts, packed->result, packed->ranges[m], options.pack, atlas, run);
+    const std::vector<std::uint8_t>& degenerate = member.topology.degenerate;
+    if (std::any_of(degenerate.begin(), degenerate.end(), [](std::uint8_t d) { return d != 0; })) {
+      std::vector<Eigen::Vector2d> vertex_uv;
+      std::vector<std::uint32_t> vertex_page;
+      first_vertex_uvs(member, charts, packed->result, packed->ranges[m], options.pack, vertex_uv,
+                       vertex_page);
+      collapse_degenerate_faces(member.topology, options.pack, atlas, vertex_uv, vertex_page);
+    }
     // The file stores float32: round here so that the metrics measure exactly the UVs that are written.
     for (Eigen::Vector2d& uv : atlas.uv.corner_uv) uv = uv.cast<float>().cast<double>();
     for (std::size_t c = 0; c < packed->ranges[m].count; ++c)
