@@ -83,7 +83,9 @@ void build_faces(const TriangleMesh& mesh, Topology& topo) {
   topo.normals.assign(m, Eigen::Vector3d::Zero());
   topo.areas.assign(m, 0.0);
   topo.degenerate.assign(m, 0);
-  std::vector<Eigen::Vector3d> cross(m, Eigen::Vector3d::Zero());
+  // The normals hold each face's cross product until the total area, which the degenerate test needs, is
+  // known (a separate array was 33 MB of fresh pages on 1.4M triangles).
+  std::vector<Eigen::Vector3d>& cross = topo.normals;
   double total_area = 0.0;
   for (std::size_t f = 0; f < m; ++f) {
     const Triangle& t = mesh.triangles[f];
@@ -104,6 +106,7 @@ void build_faces(const TriangleMesh& mesh, Topology& topo) {
     const double area = 0.5 * length;
     if (!(area > threshold) || !(length > 0.0)) {
       topo.degenerate[f] = 1;
+      topo.normals[f] = Eigen::Vector3d::Zero();
       continue;
     }
     topo.areas[f] = area;
