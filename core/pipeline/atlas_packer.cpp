@@ -75,11 +75,12 @@ void first_vertex_uvs(const UnfoldedPrimitive& member, const std::vector<FlatCha
     const std::size_t k = range.first + c;
     const Chart& chart = charts[c].chart;
     const std::uint32_t page = page_of(packed, k);
+    const double offset = page_offset(options, page);
     for (const auto& triangle : chart.triangles)
       for (const VertexIndex local : triangle) {
         Eigen::Vector2d& first = vertex_uv[chart.to_mesh_vertex[local]];
         if (!std::isnan(first.x())) continue;
-        first = packed_uv(member, charts[c], packed, k, local, page_offset(options, page));
+        first = packed_uv(member, charts[c], packed, k, local, offset);
         vertex_page[chart.to_mesh_vertex[local]] = page;
       }
   }
