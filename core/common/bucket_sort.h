@@ -12,18 +12,32 @@
 
 namespace unfold {
 
+//! The records `emit` makes, put in order of key(r) < buckets and kept in the order made within a key (a
+//! stable counting pass), each made straight into its place: emit(sink) runs twice (to count, then to place)
+//! and must pass sink the same records in the same order both times. `start` becomes where each key's records
+//! start, and the end (buckets + 1 offsets).
+template <class T, class Emit, class Key>
+std::vector<T> bucket_placed(std::size_t buckets, const Emit& emit, Key key,
+                             std::vector<std::uint32_t>& start) {
+  start.assign(buckets + 1, 0);
+  emit([&](const T& r) { ++start[key(r) + 1]; });
+  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  std::vector<T> out(start[buckets]);
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  emit([&](const T& r) { out[fill[key(r)]++] = r; });
+  return out;
+}
+
 //! Sorts `records` by key(r) < buckets alone, keeping the order of records with equal keys (a stable counting
 //! sort): bucket_sort's result when the records already come in `less` order within each key. Returns where
 //! each key's records start, and the end (buckets + 1 offsets).
 template <class T, class Key>
 std::vector<std::uint32_t> counting_sort(std::vector<T>& records, std::size_t buckets, Key key) {
-  std::vector<std::uint32_t> start(buckets + 1, 0);
-  for (const T& r : records) ++start[key(r) + 1];
-  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
-  std::vector<T> sorted(records.size());
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (const T& r : records) sorted[fill[key(r)]++] = r;
-  records = std::move(sorted);
+  std::vector<std::uint32_t> start;
+  auto emit = [&records](const auto& sink) {
+    for (const T& r : records) sink(r);
+  };
+  records = bucket_placed<T>(buckets, emit, key, start);
   return start;
 }
 
@@ -47,12 +61,8 @@ void bucket_sort(std::vector<T>& records, std::size_t buckets, Key key, Less les
 //! mesh's 4.2M seam records are 100 MB, each time in fresh pages.
 template <class T, class Emit, class Key, class Less>
 std::vector<T> bucket_sorted(std::size_t buckets, const Emit& emit, Key key, Less less) {
-  std::vector<std::uint32_t> start(buckets + 1, 0);
-  emit([&](const T& r) { ++start[key(r) + 1]; });
-  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
-  std::vector<T> out(start[buckets]);
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  emit([&](const T& r) { out[fill[key(r)]++] = r; });
+  std::vector<std::uint32_t> start;
+  std::vector<T> out = bucket_placed<T>(buckets, emit, key, start);
   sort_buckets(out, start, less);
   return out;
 }
