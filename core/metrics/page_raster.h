@@ -35,7 +35,7 @@ class PageRaster {
   //! With the charts labelled (`chart`: per triangle, its chart label, kNone for a triangle without UVs,
   //! which is ignored; kept until finish()): sorts the first page's triangles into bands. Once.
   void start(std::span<const std::uint32_t> chart);
-  //! The starting thread gave up (an error before start()): helpers waiting for it stop waiting.
+  //! The starting thread gave up (an error before or after start()): helpers waiting for it stop waiting.
   void abandon();
   //! Rasterizes bands of the first page until none is left; any number of threads at once. Before start()
   //! it returns at once, or with `wait` it waits for start() or abandon(), or for the run to be stopped:
