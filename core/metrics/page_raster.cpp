@@ -150,13 +150,21 @@ class BandWindow {
  public:
   explicit BandWindow(int resolution) : r_(resolution) {}
 
-  //! Clears the window of the band with rows `own`.
+  //! Clears the window of the band with rows `own`: only the stretches the last band claimed, since a
+  //! small job's charts leave most of a page empty.
   void reset(Rows own) {
     own_ = own;
     lo_ = std::max(0, own.lo - 1), hi_ = std::min(r_ - 1, own.hi + kRowsAbove);
     const std::size_t rows = static_cast<std::size_t>(hi_ - lo_ + 1), own_rows = own.hi - own.lo + 1;
+    if (owner_.size() < rows * r_) {
+      owner_.assign(rows * r_, kNone);
+      claimed_.assign(rows, Claimed{});
+    }
+    for (std::size_t row = 0; row < claimed_.size(); ++row)
+      if (const Claimed& c = claimed_[row]; c.lo <= c.hi)
+        std::fill(owner_.begin() + row * r_ + c.lo, owner_.begin() + row * r_ + c.hi + 1, kNone);
+    std::fill(claimed_.begin(), claimed_.end(), Claimed{r_, -1});
     covered_.assign(own_rows * r_, 0);
-    owner_.assign(rows * r_, kNone);
   }
 
   //! Centers inside the closed triangle on the band's own rows (uvjudge uses a top-left rule; a grid counts a
@@ -208,10 +216,12 @@ class BandWindow {
   void closest_pair(std::atomic<int>& best) {
     boundary_.resize(static_cast<std::size_t>(r_));
     for (int y = own_.lo; y <= own_.hi; ++y) {
+      const Claimed& c = claimed_[y - lo_];
+      if (c.lo > c.hi) continue;  // no texel of the row is a chart's
       const int known = best.load(std::memory_order_relaxed);
       int found = known;
-      mark_boundary(y, boundary_.data());
-      for (int x = 0; x < r_; ++x)
+      mark_boundary(y, c, boundary_.data());
+      for (int x = c.lo; x <= c.hi; ++x)
         if (boundary_[x]) found = std::min(found, search_from(x, y, owner_[index(x, y)], found));
       for (int seen = known; found < seen && !best.compare_exchange_weak(seen, found);) {
       }
@@ -224,6 +234,11 @@ class BandWindow {
   int lo_ = 0, hi_ = -1;               //!< the window's rows on the page
   std::vector<std::uint8_t> covered_;  //!< the own rows
   std::vector<std::uint32_t> owner_;   //!< the window's rows
+  //! The columns of a window row that a chart claimed, first to last (none: lo > hi).
+  struct Claimed {
+    int lo = 0, hi = -1;
+  };
+  std::vector<Claimed> claimed_;  //!< per window row
   std::vector<std::uint8_t> boundary_;
 
   //! Where texel (x, y) of the page, a row of the window, is in owner_.
@@ -244,27 +259,26 @@ class BandWindow {
     }
     tally.conflict |= foreign != 0;
     tally.saw(chart);
+    Claimed& claimed = claimed_[y - lo_];
+    claimed.lo = std::min(claimed.lo, x0), claimed.hi = std::max(claimed.hi, x1);
   }
 
   //! Marks the texels of row y that some chart owns and that have a 4-neighbour outside it (a neighbour off
-  //! the page does not count): the closest pair of two charts is made of such texels. Branch-free over the
-  //! row, so that it vectorizes: most texels are inside a chart or empty.
-  void mark_boundary(int y, std::uint8_t* boundary) const {
-    const std::uint32_t* row = owner_.data() + index(0, y);
-    const std::uint32_t* below = y > 0 ? row - r_ : row;  // off the page: the row itself, never different
-    const std::uint32_t* above = y + 1 < r_ ? row + r_ : row;
+  //! the page does not count): the closest pair of two charts is made of such texels. Only the row's
+  //! claimed columns `c` can be owned, so only they are marked. Branch-free and unaliased, so that it
+  //! vectorizes: most texels are inside a chart or empty.
+  void mark_boundary(int y, Claimed c, std::uint8_t* __restrict boundary) const {
+    const std::uint32_t* __restrict row = owner_.data() + index(0, y);
+    const std::uint32_t* __restrict below = y > 0 ? row - r_ : row;  // off the page: the row itself
+    const std::uint32_t* __restrict above = y + 1 < r_ ? row + r_ : row;
     auto at = [&](int x, std::uint32_t left, std::uint32_t right) {
-      const std::uint32_t c = row[x];
-      return static_cast<std::uint8_t>((c != kNone) &
-                                       ((left != c) | (right != c) | (below[x] != c) | (above[x] != c)));
+      const std::uint32_t o = row[x];
+      return static_cast<std::uint8_t>((o != kNone) &
+                                       ((left != o) | (right != o) | (below[x] != o) | (above[x] != o)));
     };
-    if (r_ == 1) {
-      boundary[0] = at(0, row[0], row[0]);
-      return;
-    }
-    boundary[0] = at(0, row[0], row[1]);
-    for (int x = 1; x + 1 < r_; ++x) boundary[x] = at(x, row[x - 1], row[x + 1]);
-    boundary[r_ - 1] = at(r_ - 1, row[r_ - 2], row[r_ - 1]);
+    if (c.lo == 0) boundary[0] = at(0, row[0], r_ > 1 ? row[1] : row[0]), ++c.lo;
+    if (c.hi == r_ - 1 && c.lo <= c.hi) boundary[r_ - 1] = at(r_ - 1, row[r_ - 2], row[r_ - 1]), --c.hi;
+    for (int x = c.lo; x <= c.hi; ++x) boundary[x] = at(x, row[x - 1], row[x + 1]);
   }
 
   //! The closest texel of another chart within sqrt(best) (half window: each pair is seen from one side).

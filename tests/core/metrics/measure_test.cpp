@@ -345,6 +345,23 @@ TEST(MeasureAtlas, GutterAcrossBandsOfRows) {
   }
 }
 
+// A thread reuses its band window, clearing only what the last band claimed (metrics/page_raster.cpp): a
+// later band sees none of an earlier band's charts. Chart a lies in the second band (the first one's window
+// is shorter, and the second one's is made anew); b and c in the fifth, where b sits in the window rows a
+// used, 5 texels right of them. The charts are all more than the cap apart.
+TEST(MeasureAtlas, ALaterBandSeesNoneOfAnEarlierBandsCharts) {
+  auto rectangle = [](double x0, double x1, double y0, double y1, double z) {
+    return texel_rectangle(1024, x0, x1, y0, y1, z);
+  };
+  const UvLayout layout =
+      concat(concat(rectangle(10.25, 100.25, 74.25, 104.25, 0), rectangle(105.25, 200.25, 266.25, 296.25, 5)),
+             rectangle(600.25, 700.25, 266.25, 296.25, 10));
+  const AtlasMetrics m = measure(layout);  // one thread: every band in one window
+  ASSERT_EQ(m.charts, 3u);
+  EXPECT_EQ(m.gutter_texels, kGutterCap);
+  EXPECT_TRUE(m.gutter_capped);
+}
+
 // Coverage and gutter at the contract's largest resolution, as uvjudge computes them there.
 TEST(MeasureAtlas, RasterFiguresAtTheLargestResolution) {
   auto rectangle = [](double x0, double x1, double y0, double y1, double z) {
