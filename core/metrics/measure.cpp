@@ -194,13 +194,17 @@ IndexGroups group_corners(const UvLayoutView& layout, const Analysis& an, std::s
   });
 }
 
+//! The corners of the triangles with UVs grouped by their quantised position (group p: position id p).
+IndexGroups corners_by_position(const UvLayoutView& layout, const Analysis& an) {
+  return group_corners(layout, an, layout.positions.size(), [&](VertexIndex v) { return an.position_id[v]; });
+}
+
 //! Corners on (quantised position, UV on a grid of 1e-6 × max(1, UV extent)), with the ids a sort of the
-//! keys (position id, u, v, corner) would give: only each position's few corners are sorted. Sorting the
-//! 4.2M key records of a 1.4M-triangle mesh, even bucketed on the position, took 1 s, half of the metrics.
-void weld_corners(const UvLayoutView& layout, Analysis& an) {
+//! keys (position id, u, v, corner) would give: only each position's few corners are sorted (`groups`:
+//! corners_by_position). Sorting the 4.2M key records of a 1.4M-triangle mesh, even bucketed on the
+//! position, took 1 s, half of the metrics.
+void weld_corners(const UvLayoutView& layout, const IndexGroups& groups, Analysis& an) {
   const double step = metrics_detail::kWeldRel * std::max(1.0, uv_extent(layout, an));
-  const IndexGroups groups =
-      group_corners(layout, an, layout.positions.size(), [&](VertexIndex v) { return an.position_id[v]; });
   an.corner_id.assign(layout.corner_uv.size(), kNone);
   std::vector<std::tuple<std::int64_t, std::int64_t, std::uint32_t>> group;  // (u, v, corner)
   std::uint32_t next = 0;
@@ -227,33 +231,44 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   return x;
 }
 
-//! Connected components through edges whose endpoints agree in quantised position and UV.
-Status label_charts(const UvLayoutView& layout, Analysis& an, const RunContext& run) {
+//! Connected components through edges whose endpoints agree in quantised position and UV. Each edge is found
+//! from the corners of its lower position (`groups`: corners_by_position; corner ids refine positions, so the
+//! edges with one pair of ids come from one position), and one position's edges are sorted alone: a record
+//! per edge of a 1.4M-triangle mesh, sorted by its lower id, were 80 MB of fresh pages. Whatever the order of
+//! the unions, a component's root is its first triangle, so the labels are those of any order.
+Status label_charts(const UvLayoutView& layout, const IndexGroups& groups, Analysis& an,
+                    const RunContext& run) {
   const std::size_t n = layout.triangles.size();
-  struct EdgeRecord {
-    std::uint32_t a, b, t;
-  };
-  auto emit = [&](const auto& sink) {
-    for (std::size_t t = 0; t < n; ++t) {
-      if (!(an.flags[t] & kHasUv)) continue;
-      for (int e = 0; e < 3; ++e) {
-        const auto a = an.corner_id[3 * t + e], b = an.corner_id[3 * t + (e + 1) % 3];
-        if (a != b) sink(EdgeRecord{std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(t)});
-      }
-    }
-  };
-  const std::vector<EdgeRecord> edges = bucket_sorted<EdgeRecord>(
-      layout.corner_uv.size(), emit, [](const EdgeRecord& r) { return r.a; },
-      [](const EdgeRecord& x, const EdgeRecord& y) {
-        return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t);
-      });
-  UNFOLD_RETURN_IF_ERROR(run.check());
   std::vector<std::uint32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0u);
-  for (std::size_t i = 1; i < edges.size(); ++i) {
-    if (edges[i].a != edges[i - 1].a || edges[i].b != edges[i - 1].b) continue;
-    const auto r1 = find_root(parent, edges[i].t), r2 = find_root(parent, edges[i - 1].t);
-    if (r1 != r2) parent[std::max(r1, r2)] = std::min(r1, r2);
+  struct EdgeRecord {
+    std::uint32_t a, b, t;  //!< the lower and the higher corner id, the triangle
+  };
+  std::vector<EdgeRecord> edges;
+  for (std::size_t p = 0; p + 1 < groups.start.size(); ++p) {
+    if (p % 65536 == 0) UNFOLD_RETURN_IF_ERROR(run.check());
+    edges.clear();
+    for (std::uint32_t i = groups.start[p]; i < groups.start[p + 1]; ++i) {
+      const std::uint32_t c = groups.items[i], t = c / 3, k = c % 3;
+      const std::uint32_t next = 3 * t + (k + 1) % 3, prev = 3 * t + (k + 2) % 3;
+      const auto& tri = layout.triangles[t];
+      auto add = [&](std::uint32_t x, std::uint32_t y) {
+        const std::uint32_t a = an.corner_id[x], b = an.corner_id[y];
+        if (a != b) edges.push_back({std::min(a, b), std::max(a, b), t});
+      };
+      // The edge from c when c is its lower end or both ends are at p, the edge into c when c is its lower
+      // end.
+      if (an.position_id[tri[(k + 1) % 3]] >= p) add(c, next);
+      if (an.position_id[tri[(k + 2) % 3]] > p) add(prev, c);
+    }
+    std::sort(edges.begin(), edges.end(), [](const EdgeRecord& x, const EdgeRecord& y) {
+      return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t);
+    });
+    for (std::size_t i = 1; i < edges.size(); ++i) {
+      if (edges[i].a != edges[i - 1].a || edges[i].b != edges[i - 1].b) continue;
+      const auto r1 = find_root(parent, edges[i].t), r2 = find_root(parent, edges[i - 1].t);
+      if (r1 != r2) parent[std::max(r1, r2)] = std::min(r1, r2);
+    }
   }
   an.chart.assign(n, kNone);
   std::vector<std::uint32_t> chart_of_root(n, kNone);
@@ -299,45 +314,44 @@ std::vector<ChartSums> chart_sums(const Analysis& an) {
   return sums;
 }
 
-//! Seams: edges welded by position whose triangles disagree on the UVs of the endpoints or on the chart.
-double seam_length(const UvLayoutView& layout, const Analysis& an) {
+//! Seams: edges welded by position whose triangles disagree on the UVs of the endpoints or on the chart. Each
+//! edge is found from the corners of its lower position (`groups`: corners_by_position), and one position's
+//! edges are sorted alone, by (upper position, first corner): the order, and so the sum, of one sort of every
+//! edge's record, which on a 1.4M-triangle mesh were 100 MB of fresh pages.
+double seam_length(const UvLayoutView& layout, const IndexGroups& groups, const Analysis& an) {
   struct SeamRecord {
-    std::uint32_t pa, pb, ua, ub, chart, corner;
+    std::uint32_t pb, ua, ub, chart, corner;  //!< corner: the edge's first corner in its triangle
   };
-  auto emit = [&](const auto& sink) {
-    for (std::size_t t = 0; t < layout.triangles.size(); ++t) {
-      if (!(an.flags[t] & kHasUv)) continue;
-      for (std::uint32_t e = 0; e < 3; ++e) {
-        const std::uint32_t ca = static_cast<std::uint32_t>(3 * t + e),
-                            cb = static_cast<std::uint32_t>(3 * t + (e + 1) % 3);
-        const auto a = an.position_id[layout.triangles[t][e]],
-                   b = an.position_id[layout.triangles[t][(e + 1) % 3]];
-        if (a == b) continue;
-        if (a < b)
-          sink(SeamRecord{a, b, an.corner_id[ca], an.corner_id[cb], an.chart[t], ca});
-        else
-          sink(SeamRecord{b, a, an.corner_id[cb], an.corner_id[ca], an.chart[t], ca});
-      }
-    }
-  };
-  const std::vector<SeamRecord> recs = bucket_sorted<SeamRecord>(
-      layout.positions.size(), emit, [](const SeamRecord& r) { return r.pa; },
-      [](const SeamRecord& x, const SeamRecord& y) {
-        return std::tie(x.pa, x.pb, x.corner) < std::tie(y.pa, y.pb, y.corner);
-      });
+  std::vector<SeamRecord> recs;
   double length = 0;
-  for (std::size_t s = 0; s < recs.size();) {
-    std::size_t e = s + 1;
-    bool differs = false;
-    for (; e < recs.size() && recs[e].pa == recs[s].pa && recs[e].pb == recs[s].pb; ++e)
-      differs |= recs[e].ua != recs[s].ua || recs[e].ub != recs[s].ub || recs[e].chart != recs[s].chart;
-    if (differs) {
-      const std::uint32_t t = recs[s].corner / 3, k = recs[s].corner % 3;
-      length +=
-          (layout.positions[layout.triangles[t][k]] - layout.positions[layout.triangles[t][(k + 1) % 3]])
-              .norm();
+  for (std::size_t p = 0; p + 1 < groups.start.size(); ++p) {
+    recs.clear();
+    for (std::uint32_t i = groups.start[p]; i < groups.start[p + 1]; ++i) {
+      const std::uint32_t c = groups.items[i], t = c / 3, k = c % 3;
+      const std::uint32_t next = 3 * t + (k + 1) % 3, prev = 3 * t + (k + 2) % 3;
+      const auto& tri = layout.triangles[t];
+      // The edge from c and the edge into c, each when c is its lower end.
+      if (const std::uint32_t b = an.position_id[tri[(k + 1) % 3]]; b > p)
+        recs.push_back({b, an.corner_id[c], an.corner_id[next], an.chart[t], c});
+      if (const std::uint32_t a = an.position_id[tri[(k + 2) % 3]]; a > p)
+        recs.push_back({a, an.corner_id[c], an.corner_id[prev], an.chart[t], prev});
     }
-    s = e;
+    std::sort(recs.begin(), recs.end(), [](const SeamRecord& x, const SeamRecord& y) {
+      return std::tie(x.pb, x.corner) < std::tie(y.pb, y.corner);
+    });
+    for (std::size_t s = 0; s < recs.size();) {
+      std::size_t e = s + 1;
+      bool differs = false;
+      for (; e < recs.size() && recs[e].pb == recs[s].pb; ++e)
+        differs |= recs[e].ua != recs[s].ua || recs[e].ub != recs[s].ub || recs[e].chart != recs[s].chart;
+      if (differs) {
+        const std::uint32_t t = recs[s].corner / 3, k = recs[s].corner % 3;
+        length +=
+            (layout.positions[layout.triangles[t][k]] - layout.positions[layout.triangles[t][(k + 1) % 3]])
+                .norm();
+      }
+      s = e;
+    }
   }
   return length;
 }
@@ -568,14 +582,16 @@ void count_triangles(const Analysis& an, AtlasMetrics& m) {
 Status chart_level_figures(const UvLayoutView& layout, Analysis& an, const MetricsOptions& options,
                            metrics_detail::PageRaster* raster, AtlasMetrics& m, const RunContext& run) {
   weld_positions(layout, an);
-  weld_corners(layout, an);
+  IndexGroups by_position = corners_by_position(layout, an);
+  weld_corners(layout, by_position, an);
   UNFOLD_RETURN_IF_ERROR(run.check());
-  UNFOLD_RETURN_IF_ERROR(label_charts(layout, an, run));
+  UNFOLD_RETURN_IF_ERROR(label_charts(layout, by_position, an, run));
   if (raster) raster->start(an.chart);
   count_triangles(an, m);
   const auto charts = chart_sums(an);
   for (const auto& c : charts) m.flipped += c.flipped;
-  m.seam_length = seam_length(layout, an);
+  m.seam_length = seam_length(layout, by_position, an);
+  by_position = {};
   m.seam_normalized = m.sum_a3_uv > 0 ? m.seam_length / std::sqrt(m.sum_a3_uv) : 0.0;
   UNFOLD_RETURN_IF_ERROR(run.check());
   density_figures(charts, options, m);

@@ -216,6 +216,21 @@ TEST(MeasureAtlas, SquareSplitByAUvSeam) {
   EXPECT_EQ(joined.uv_vertices, 6u);  // welded vertices with one UV each
 }
 
+// Charts join across an edge whose ends share a position but not a UV (metrics/measure.cpp: label_charts
+// finds each edge from its lower position, and this one has a single position): two triangles, zero-area in
+// 3D, on either side of such an edge are one chart, and two once one side's UV moves.
+TEST(MeasureAtlas, ChartsJoinAcrossAnEdgeOfZeroLength) {
+  const std::vector<Eigen::Vector3d> positions = {{0, 0, 0}, {0, 0, 0}, {1, 0, 0}, {-1, 0, 0}};
+  UvLayout l{positions,
+             {{0, 1, 2}, {1, 0, 3}},
+             {{0.1, 0.1}, {0.2, 0.1}, {0.15, 0.3}, {0.2, 0.1}, {0.1, 0.1}, {0.15, 0.0}}};
+  const AtlasMetrics joined = measure(l);
+  EXPECT_EQ(joined.charts, 1u);
+  l.corner_uv[3] = {0.5, 0.5};  // the second triangle's copy of vertex 1 elsewhere
+  const AtlasMetrics split = measure(l);
+  EXPECT_EQ(split.charts, 2u);
+}
+
 TEST(MeasureAtlas, PerTriangleChartsOfAGrid) {
   // every triangle its own chart (duplicated UVs with small offsets): seams are all interior edges.
   const auto mesh = fixtures::grid_plane(3, 3);
