@@ -175,12 +175,15 @@ Result<JobResult> run_job(const JobRequest& request, RunContext& run) {
     reports[p].repairs = (*built)[p].repairs;
     reports[p].gate = (*built)[p].gate;
     reports[p].charts_scaled_down = (*built)[p].charts_scaled_down;
-    uvs.push_back((*built)[p].uv);
+    uvs.push_back(std::move((*built)[p].uv));  // lent to the writer, not copied: 66 MB on 1.4M triangles
   }
 
   const auto export_start = Clock::now();
   run.progress("export", 0.0);
   auto written = write_scene(*scene, uvs, request.options.output);
+  for (std::size_t p = 0; p < uvs.size(); ++p) (*built)[p].uv = std::move(uvs[p]);
+  // The metrics read only the primitives' meshes: the parsed input goes, and its memory serves them.
+  scene->document.reset();
   times.exporting += seconds_since(export_start);
   if (!written) return std::unexpected(written.error());
 
