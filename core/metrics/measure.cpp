@@ -199,6 +199,23 @@ IndexGroups corners_by_position(const UvLayoutView& layout, const Analysis& an) 
   return group_corners(layout, an, layout.positions.size(), [&](VertexIndex v) { return an.position_id[v]; });
 }
 
+//! Each edge of the triangles with UVs whose lower quantised position is p, once, from the corners of group p
+//! of `groups` (corners_by_position): sink(lower, upper, first, q) with `lower` the edge's corner at p,
+//! `upper` its other corner, at position q, and `first` the edge's first corner in its triangle. With
+//! `same_position`, an edge with both ends at p too (from its first corner).
+template <class Sink>
+void edges_from_position(const UvLayoutView& layout, const IndexGroups& groups, const Analysis& an,
+                         std::size_t p, bool same_position, const Sink& sink) {
+  for (std::uint32_t i = groups.start[p]; i < groups.start[p + 1]; ++i) {
+    const std::uint32_t c = groups.items[i], t = c / 3, k = c % 3;
+    const std::uint32_t next = 3 * t + (k + 1) % 3, prev = 3 * t + (k + 2) % 3;
+    const auto& tri = layout.triangles[t];
+    const std::uint32_t ahead = an.position_id[tri[(k + 1) % 3]], behind = an.position_id[tri[(k + 2) % 3]];
+    if (ahead > p || (same_position && ahead == p)) sink(c, next, c, ahead);  // the edge from c
+    if (behind > p) sink(c, prev, prev, behind);                              // the edge into c
+  }
+}
+
 //! Corners on (quantised position, UV on a grid of 1e-6 × max(1, UV extent)), with the ids a sort of the
 //! keys (position id, u, v, corner) would give: only each position's few corners are sorted (`groups`:
 //! corners_by_position). Sorting the 4.2M key records of a 1.4M-triangle mesh, even bucketed on the
@@ -248,19 +265,11 @@ Status label_charts(const UvLayoutView& layout, const IndexGroups& groups, Analy
   for (std::size_t p = 0; p + 1 < groups.start.size(); ++p) {
     if (p % 65536 == 0) UNFOLD_RETURN_IF_ERROR(run.check());
     edges.clear();
-    for (std::uint32_t i = groups.start[p]; i < groups.start[p + 1]; ++i) {
-      const std::uint32_t c = groups.items[i], t = c / 3, k = c % 3;
-      const std::uint32_t next = 3 * t + (k + 1) % 3, prev = 3 * t + (k + 2) % 3;
-      const auto& tri = layout.triangles[t];
-      auto add = [&](std::uint32_t x, std::uint32_t y) {
-        const std::uint32_t a = an.corner_id[x], b = an.corner_id[y];
-        if (a != b) edges.push_back({std::min(a, b), std::max(a, b), t});
-      };
-      // The edge from c when c is its lower end or both ends are at p, the edge into c when c is its lower
-      // end.
-      if (an.position_id[tri[(k + 1) % 3]] >= p) add(c, next);
-      if (an.position_id[tri[(k + 2) % 3]] > p) add(prev, c);
-    }
+    edges_from_position(layout, groups, an, p, true,
+                        [&](std::uint32_t lower, std::uint32_t upper, std::uint32_t first, std::uint32_t) {
+                          const std::uint32_t a = an.corner_id[lower], b = an.corner_id[upper];
+                          if (a != b) edges.push_back({std::min(a, b), std::max(a, b), first / 3});
+                        });
     std::sort(edges.begin(), edges.end(), [](const EdgeRecord& x, const EdgeRecord& y) {
       return std::tie(x.a, x.b, x.t) < std::tie(y.a, y.b, y.t);
     });
@@ -326,16 +335,11 @@ double seam_length(const UvLayoutView& layout, const IndexGroups& groups, const 
   double length = 0;
   for (std::size_t p = 0; p + 1 < groups.start.size(); ++p) {
     recs.clear();
-    for (std::uint32_t i = groups.start[p]; i < groups.start[p + 1]; ++i) {
-      const std::uint32_t c = groups.items[i], t = c / 3, k = c % 3;
-      const std::uint32_t next = 3 * t + (k + 1) % 3, prev = 3 * t + (k + 2) % 3;
-      const auto& tri = layout.triangles[t];
-      // The edge from c and the edge into c, each when c is its lower end.
-      if (const std::uint32_t b = an.position_id[tri[(k + 1) % 3]]; b > p)
-        recs.push_back({b, an.corner_id[c], an.corner_id[next], an.chart[t], c});
-      if (const std::uint32_t a = an.position_id[tri[(k + 2) % 3]]; a > p)
-        recs.push_back({a, an.corner_id[c], an.corner_id[prev], an.chart[t], prev});
-    }
+    edges_from_position(
+        layout, groups, an, p, false,
+        [&](std::uint32_t lower, std::uint32_t upper, std::uint32_t first, std::uint32_t q) {
+          recs.push_back({q, an.corner_id[lower], an.corner_id[upper], an.chart[first / 3], first});
+        });
     std::sort(recs.begin(), recs.end(), [](const SeamRecord& x, const SeamRecord& y) {
       return std::tie(x.pb, x.corner) < std::tie(y.pb, y.corner);
     });
