@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <numeric>
@@ -163,7 +164,7 @@ class BandWindow {
     for (std::size_t row = 0; row < claimed_.size(); ++row)
       if (const Claimed& c = claimed_[row]; c.lo <= c.hi)
         std::fill(owner_.begin() + row * r_ + c.lo, owner_.begin() + row * r_ + c.hi + 1, kNone);
-    std::fill(claimed_.begin(), claimed_.end(), Claimed{r_, -1});
+    std::fill(claimed_.begin(), claimed_.end(), Claimed{});
     covered_.assign(own_rows * r_, 0);
   }
 
@@ -236,7 +237,7 @@ class BandWindow {
   std::vector<std::uint32_t> owner_;   //!< the window's rows
   //! The columns of a window row that a chart claimed, first to last (none: lo > hi).
   struct Claimed {
-    int lo = 0, hi = -1;
+    int lo = std::numeric_limits<int>::max(), hi = -1;
   };
   std::vector<Claimed> claimed_;  //!< per window row
   std::vector<std::uint8_t> boundary_;
