@@ -406,7 +406,10 @@ Result<UnfoldedPrimitive> unfold_primitive(const TriangleMesh& mesh, const JobOp
     auto forced = cut_input_seams(mesh, attributes, options.seams, result.topology);
     if (!forced) return std::unexpected(forced.error());
     result.gate.forced_seams = *forced;
-    auto segmented = segment(result.topology, options.segment, run);
+    SegmentOptions segmentation = options.segment;
+    // A fixed boundary would bend a joined developable strip onto a circle: its pieces keep their shapes.
+    if (fixes_boundary(options.method)) segmentation.flat_curvature = 0.0;
+    auto segmented = segment(result.topology, segmentation, run);
     if (!segmented) return std::unexpected(segmented.error());
     atlas = std::move(*segmented);
   }

@@ -11,6 +11,7 @@
 #include "segment/coplanar_charts.h"
 #include "segment/cut_graph.h"
 #include "segment/disc_rule.h"
+#include "segment/flat_charts.h"
 #include "segment/small_charts.h"
 #include "segment/smooth_boundaries.h"
 
@@ -249,6 +250,9 @@ Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, R
   std::vector<std::uint8_t> planar;
   if (options.coplanar_degrees > 0.0)
     planar = join_coplanar_charts(topology, grower.chart_of(), grower.count(), options.coplanar_degrees);
+  // After the coplanar joins: a face with holes is one chart then, and no flat join takes a piece of it.
+  if (options.flat_curvature > 0.0)
+    join_flat_charts(topology, grower.chart_of(), grower.count(), options.flat_curvature, options.hard_angle);
   UNFOLD_RETURN_IF_ERROR(run.check());  // a cancel during the last stretch of work still wins
   Atlas atlas = to_atlas(grower.chart_of(), grower.count());
   UNFOLD_RETURN_IF_ERROR(cut_planar_charts(topology, grower.chart_of(), planar, options, atlas, run));

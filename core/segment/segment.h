@@ -42,6 +42,11 @@ struct SegmentOptions {
   //! normal, are joined into one chart, cut to a disc where the join has holes (see coplanar_charts.h).
   //! 0 disables.
   double coplanar_degrees = 0.5;
+  //! Charts joined across edges that are not hard while the joined chart's total curvature (radians, the
+  //! sum of |2 pi - angle sum| over its inner vertices) stays within this and it stays a compact disc:
+  //! developable pieces, such as a cylinder's that growth cut by normal deviation, become fewer charts that
+  //! unroll isometrically (see flat_charts.h). 0 disables.
+  double flat_curvature = 1e-3;
 };
 
 //! Charts as lists of Topology faces; every non-degenerate face is in exactly one chart, degenerate faces
@@ -62,8 +67,9 @@ struct Atlas {
 //! and the boundary teeth and zigzags that growth leaves on noisy surfaces are worn away (a face sharing two
 //! edges with another chart, or a vertex's fan, moves there when that shortens the boundary and both stay
 //! discs; see smooth_boundaries.h). Last, coplanar charts are
-//! joined; a joined chart that is not a disc gets the cut that makes it one in Atlas::cuts (empty entries for
-//! the other charts, and no entries at all when no chart needs a cut). Polls run.check() every few thousand
+//! joined, then developable ones (flat_curvature); a joined coplanar chart that is not a disc gets the cut
+//! that makes it one in Atlas::cuts (empty entries for the other charts, and no entries at all when no chart
+//! needs a cut). Polls run.check() every few thousand
 //! faces of work and reports progress at each poll.
 //! With mode `none`: one chart per connected component (faces linked through topology.neighbor, ordered by
 //! their smallest face), each with the cut that makes it a disc; Atlas::cuts then has one entry per chart.

@@ -1,5 +1,6 @@
 // Planar charts through the atlas builder: projected instead of unfolded, coplanar pieces joined, and a
-// joined chart's cut invisible in the texture (both sides on the same UVs).
+// joined chart's cut invisible in the texture (both sides on the same UVs); developable pieces joined and
+// unrolled.
 #include <cmath>
 #include <map>
 
@@ -92,6 +93,23 @@ TEST(PlanarCharts, APlatesTwoSidesAreHalvedWhenTheyPackTighter) {
   EXPECT_GT(uv_area(atlas), 0.62);
   // A cube's sides hold a sixth each: nothing to halve.
   EXPECT_EQ(atlas_of(fixtures::cube(4)).gate.halved, 0u);
+}
+
+// 172 degrees of a cylinder, cut by growth's normal bound, is joined back (developable) and unrolled as one
+// chart: every UV edge is its 3D edge at one common scale.
+TEST(PlanarCharts, DevelopableSurfaceUnrollsAsOneIsometricChart) {
+  const TriangleMesh arc = fixtures::cylinder_patch(48, 8, 1.0, 3.0, 2.0);
+  const PrimitiveAtlas atlas = atlas_of(arc);
+  EXPECT_EQ(atlas.gate.charts_final, 1u);
+  EXPECT_EQ(vertices_on_seams(arc, atlas), 0u);
+  const auto length = [&](std::size_t t, int k, bool uv) {
+    const int l = (k + 1) % 3;
+    return uv ? (atlas.uv.corner_uv[3 * t + l] - atlas.uv.corner_uv[3 * t + k]).norm()
+              : (arc.positions[arc.triangles[t][l]] - arc.positions[arc.triangles[t][k]]).norm();
+  };
+  const double scale = length(0, 0, true) / length(0, 0, false);
+  for (std::size_t t = 0; t < arc.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(length(t, k, true), scale * length(t, k, false), 1e-5) << t;
 }
 
 // With threads, the layouts with and without halves are packed at once: the same atlas comes out.

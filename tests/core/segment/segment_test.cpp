@@ -148,6 +148,54 @@ TEST(Segment, ChartsTiltedApartAreNotJoined) {
   EXPECT_GE(atlas.charts.size(), 2u);
 }
 
+// 172 degrees of a cylinder: growth's 55-degree normal bound cuts it, but it is developable, so the pieces
+// are joined again into one chart (a 3 x 2 rectangle unrolled, compact enough).
+TEST(Segment, DevelopablePiecesAreJoined) {
+  const Topology topo = build(fixtures::cylinder_patch(48, 8, 1.0, 3.0, 2.0));
+  const Atlas atlas = segment_ok(topo);
+  expect_valid_atlas(topo, atlas);
+  ASSERT_EQ(atlas.charts.size(), 1u);
+  EXPECT_EQ(atlas.charts[0].size(), topo.faces.size());
+  SegmentOptions apart;
+  apart.flat_curvature = 0.0;
+  EXPECT_GE(segment_ok(topo, apart).charts.size(), 2u);
+}
+
+// The same arc 0.5 high would unroll to a 6:1 strip, which packs worse than its two 3:1 pieces.
+TEST(Segment, FlatJoinsStopShortOfLongStrips) {
+  const Topology topo = build(fixtures::cylinder_patch(48, 4, 1.0, 3.0, 0.5));
+  SegmentOptions apart;
+  apart.flat_curvature = 0.0;
+  const Atlas grown = segment_ok(topo, apart);
+  ASSERT_GE(grown.charts.size(), 2u);
+  EXPECT_EQ(segment_ok(topo).charts, grown.charts);
+}
+
+// Curved charts are never joined, however gently they curve: a hemisphere's vertices each have curvature.
+TEST(Segment, CurvedPiecesAreNotJoined) {
+  const Topology topo = build(fixtures::hemisphere(16, 48));
+  SegmentOptions apart;
+  apart.flat_curvature = 0.0;
+  const Atlas grown = segment_ok(topo, apart);
+  ASSERT_GE(grown.charts.size(), 2u);
+  EXPECT_EQ(segment_ok(topo).charts, grown.charts);
+}
+
+// A full tube is developable too, but joining all its pieces would close it around: every join keeps a disc.
+TEST(Segment, FlatJoinsNeverCloseALoop) {
+  TriangleMesh tube = fixtures::cylinder_patch(48, 8, 1.0, 2.0 * std::numbers::pi, 4.0);
+  for (Eigen::Vector3d& p : tube.positions)  // the last column onto the first, so that the two weld
+    if (std::abs(p.y()) < 1e-9) p = {std::round(p.x()), 0.0, p.z()};
+  const Topology topo = build(tube);
+  ASSERT_EQ(topo.positions.size(), 48u * 9u);
+  const Atlas atlas = segment_ok(topo);
+  expect_valid_atlas(topo, atlas);
+  EXPECT_TRUE(atlas.cuts.empty());
+  SegmentOptions apart;
+  apart.flat_curvature = 0.0;
+  EXPECT_LT(atlas.charts.size(), segment_ok(topo, apart).charts.size());
+}
+
 TEST(Segment, CubeGivesItsSixSides) {
   const Topology topo = build(fixtures::cube(4));
   SegmentOptions options;

@@ -1,0 +1,358 @@
+#include "segment/flat_charts.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <set>
+#include <span>
+#include <utility>
+
+#include "segment/segment.h"
+
+namespace unfold {
+namespace {
+
+//! Joins stop where the joined chart's perimeter^2 / area would pass both this and each part's (a disc has
+//! 4 pi, a square 16, a 2:1 rectangle 18): a long strip packs worse than the pieces it was made of. On the
+//! CAD stand-ins, 16 / 18 / 20 / no bound: spur gear 46 / 33 / 28 / 13 charts at packing 0.748 / 0.741 /
+//! 0.730 / 0.677 (0.773 unjoined), hex nut 11 / 11 / 7 / 4 at 0.656 / 0.656 / 0.618 / 0.451 (0.656).
+constexpr double kCompact = 18.0;
+
+// Items grouped by an index, as offsets into one array.
+struct Groups {
+  std::vector<std::uint32_t> offset;
+  std::vector<FaceIndex> items;
+  std::span<const FaceIndex> of(std::size_t g) const {
+    return {items.data() + offset[g], items.data() + offset[g + 1]};
+  }
+};
+
+constexpr double kCurved = std::numeric_limits<double>::infinity();
+
+std::uint32_t find(std::vector<std::uint32_t>& parent, std::uint32_t c) {
+  while (parent[c] != c) c = parent[c] = parent[parent[c]];
+  return c;
+}
+
+// The faces around a vertex, walked through linked faces from one of them, and the curvature there.
+struct Fan {
+  std::vector<FaceIndex> faces;
+  bool closed = false;     // the walk came back to its first face: the vertex is on no boundary or cut edge
+  double curvature = 0.0;  // |2 pi - the angles' sum| when closed
+};
+
+int corner_of(const Triangle& t, VertexIndex v) { return t[0] == v ? 0 : t[1] == v ? 1 : 2; }
+
+double angle_at(const Topology& t, FaceIndex f, int i) {
+  const Triangle& tri = t.faces[f];
+  const Eigen::Vector3d a = t.positions[tri[(i + 1) % 3]] - t.positions[tri[i]];
+  const Eigen::Vector3d b = t.positions[tri[(i + 2) % 3]] - t.positions[tri[i]];
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// Walks the fan of vertex v from face `start` (which has v) both ways; linked faces are consistently
+// oriented, so one way crosses the edge leaving v and the other the edge entering it.
+void walk_fan(const Topology& t, FaceIndex start, VertexIndex v, Fan& fan) {
+  fan.faces.assign(1, start);
+  fan.closed = false;
+  for (int way = 0; way < 2 && !fan.closed; ++way)
+    for (FaceIndex face = start; fan.faces.size() <= t.faces.size();) {
+      const int i = corner_of(t.faces[face], v);
+      const FaceIndex next = t.neighbor[face][way == 0 ? i : (i + 2) % 3];
+      if (next == kNone) break;
+      if (next == start) {
+        fan.closed = true;
+        break;
+      }
+      fan.faces.push_back(next);
+      face = next;
+    }
+  double sum = 0.0;
+  if (fan.closed)
+    for (FaceIndex f : fan.faces) sum += angle_at(t, f, corner_of(t.faces[f], v));
+  fan.curvature = fan.closed ? std::abs(2.0 * std::numbers::pi - sum) : 0.0;
+}
+
+// Per chart id: the curvature of the vertices inside it (every face around them in the chart), or infinity
+// once that passes max_curvature. Vertices are visited in face order and a chart is dropped at its first
+// excess, so a curved scan costs a few fans per chart.
+std::vector<double> chart_curvature(const Topology& t, const std::vector<FaceIndex>& chart_of,
+                                    std::uint32_t count, double max_curvature) {
+  std::vector<double> curvature(count, 0.0);
+  std::vector<bool> visited(t.positions.size(), false);  // vertices are inside at most one chart
+  Fan fan;
+  for (FaceIndex f = 0; f < t.faces.size(); ++f) {
+    const FaceIndex c = chart_of[f];
+    if (c == kNone || std::isinf(curvature[c])) continue;
+    for (VertexIndex v : t.faces[f]) {
+      if (visited[v]) continue;
+      visited[v] = true;
+      walk_fan(t, f, v, fan);
+      if (!fan.closed ||
+          !std::all_of(fan.faces.begin(), fan.faces.end(), [&](FaceIndex g) { return chart_of[g] == c; }))
+        continue;
+      curvature[c] += fan.curvature;
+      if (curvature[c] > max_curvature) {
+        curvature[c] = kCurved;
+        break;
+      }
+    }
+  }
+  return curvature;
+}
+
+// Per vertex, the faces of `charts` around it.
+Groups faces_around(const Topology& t, const std::vector<std::vector<FaceIndex>>& charts) {
+  Groups out;
+  out.offset.assign(t.positions.size() + 1, 0);
+  for (const std::vector<FaceIndex>& chart : charts)
+    for (FaceIndex f : chart)
+      for (VertexIndex v : t.faces[f]) ++out.offset[v + 1];
+  std::partial_sum(out.offset.begin(), out.offset.end(), out.offset.begin());
+  out.items.resize(out.offset.back());
+  std::vector<std::uint32_t> next(out.offset.begin(), out.offset.end() - 1);
+  for (const std::vector<FaceIndex>& chart : charts)
+    for (FaceIndex f : chart)
+      for (VertexIndex v : t.faces[f]) out.items[next[v]++] = f;
+  return out;
+}
+
+// Whether some edge links two flat charts (curvature as chart_curvature).
+bool any_flat_pair(const Topology& t, const std::vector<FaceIndex>& chart_of,
+                   const std::vector<double>& curvature) {
+  const auto flat = [&](FaceIndex f) { return chart_of[f] != kNone && !std::isinf(curvature[chart_of[f]]); };
+  for (FaceIndex f = 0; f < t.faces.size(); ++f) {
+    if (!flat(f)) continue;
+    for (FaceIndex g : t.neighbor[f])
+      if (g != kNone && flat(g) && chart_of[g] != chart_of[f]) return true;
+  }
+  return false;
+}
+
+class FlatJoiner {
+ public:
+  //! `curvature` per chart id as chart_curvature. Flat charts that are not discs (coplanar joins with holes)
+  //! take no part.
+  FlatJoiner(const Topology& t, const std::vector<FaceIndex>& chart_of, std::uint32_t count,
+             double max_curvature, double hard_angle, std::vector<double> curvature)
+      : t_(t),
+        chart_of_(chart_of),
+        max_curvature_(max_curvature),
+        cos_hard_(std::cos(hard_angle * std::numbers::pi / 180.0)),
+        parent_(count),
+        faces_(count),
+        members_(count),
+        curvature_(std::move(curvature)),
+        area_(count, 0.0),
+        perimeter_(count, 0.0),
+        seen_(t.positions.size(), 0),
+        touching_(t.positions.size(), 0) {
+    std::iota(parent_.begin(), parent_.end(), 0u);
+    for (FaceIndex f = 0; f < t.faces.size(); ++f)
+      if (chart_of[f] != kNone && !std::isinf(curvature_[chart_of[f]])) faces_[chart_of[f]].push_back(f);
+    for (std::uint32_t c = 0; c < count; ++c)
+      if (!faces_[c].empty() && is_disc(t, faces_[c])) members_[c] = {c};
+    around_ = faces_around(t, faces_);
+    for (FaceIndex f = 0; f < t.faces.size(); ++f) {
+      if (!in_flat_chart(f)) continue;
+      const FaceIndex c = chart_of[f];
+      area_[c] += t.areas[f];
+      for (int i = 0; i < 3; ++i) {
+        const FaceIndex g = t.neighbor[f][i];
+        if (g == kNone || chart_of[g] != c) perimeter_[c] += edge_length(f, i);
+      }
+    }
+  }
+
+  // Tries every adjacent pair of flat charts once per pair of groups, in face order; returns the joins made.
+  std::size_t run() {
+    std::size_t joins = 0;
+    std::set<std::pair<std::uint32_t, std::uint32_t>> failed;
+    for (FaceIndex f = 0; f < t_.faces.size(); ++f) {
+      if (chart_of_[f] == kNone) continue;
+      for (FaceIndex g : t_.neighbor[f]) {
+        if (g == kNone || chart_of_[g] == kNone) continue;
+        std::uint32_t a = find(parent_, chart_of_[f]), b = find(parent_, chart_of_[g]);
+        if (a == b || members_[a].empty() || members_[b].empty()) continue;
+        if (b < a) std::swap(a, b);
+        if (failed.contains({a, b})) continue;
+        if (t_.normals[f].dot(t_.normals[g]) >= cos_hard_ && try_join(a, b))
+          ++joins;
+        else
+          failed.insert({a, b});
+      }
+    }
+    return joins;
+  }
+
+  std::uint32_t root(std::uint32_t c) { return find(parent_, c); }
+
+ private:
+  // Joins groups a < b when no hard edge lies between them, they meet along one simple path and no edge
+  // twice (two discs glued so are a disc), the joined chart is compact enough and the vertices the join makes
+  // inner keep the total curvature within bounds. Every vertex of both groups is on a face of the smaller
+  // one.
+  bool try_join(std::uint32_t a, std::uint32_t b) {
+    const bool a_smaller = group_faces(a) <= group_faces(b);
+    const std::uint32_t small = a_smaller ? a : b, other = a_smaller ? b : a;
+    ++stamp_;
+    double added = 0.0, shared_length = 0.0;
+    shared_.clear();
+    std::size_t shared_vertices = 0;
+    for (std::uint32_t c : members_[small])
+      for (FaceIndex f : faces_[c])
+        for (int i = 0; i < 3; ++i) {
+          const FaceIndex g = t_.neighbor[f][i];
+          const VertexIndex v = t_.faces[f][i], w = t_.faces[f][(i + 1) % 3];
+          if (g != kNone && in_flat_chart(g) && find(parent_, chart_of_[g]) == other) {
+            if (t_.normals[f].dot(t_.normals[g]) < cos_hard_) return false;
+            shared_.push_back({v, w});
+            shared_.push_back({w, v});
+            shared_length += edge_length(f, i);
+          }
+          if (seen_[v] == stamp_) continue;
+          seen_[v] = stamp_;
+          const auto [touches, curvature] = join_at_vertex(f, v, small, other);
+          shared_vertices += touches;
+          if (touches) touching_[v] = stamp_;
+          added += curvature;
+          if (curvature_[a] + curvature_[b] + added > max_curvature_) return false;
+        }
+    if (!one_simple_path(shared_vertices)) return false;
+    const double area = area_[a] + area_[b];
+    const double perimeter = perimeter_[a] + perimeter_[b] - 2.0 * shared_length;
+    const double bound = std::max({kCompact, roundness(a), roundness(b)});
+    if (!(perimeter * perimeter <= bound * area) || doubles_an_edge(small, other)) return false;
+    parent_[b] = a;
+    curvature_[a] += curvature_[b] + added;
+    area_[a] = area;
+    perimeter_[a] = perimeter;
+    members_[a].insert(members_[a].end(), members_[b].begin(), members_[b].end());
+    members_[b].clear();
+    members_[b].shrink_to_fit();
+    return true;
+  }
+
+  // Whether the shared edges (shared_, both directions) form one simple path through all `vertices` that
+  // touch both groups: a vertex touching both off the path would pinch the joined chart, a second path or a
+  // cycle give it a hole.
+  bool one_simple_path(std::size_t vertices) {
+    const std::size_t edges = shared_.size() / 2;
+    if (edges == 0 || vertices != edges + 1) return false;
+    std::sort(shared_.begin(), shared_.end());
+    const auto degree = [&](std::size_t k) {  // shared_[k] starts the run of its vertex
+      std::size_t n = 1;
+      while (k + n < shared_.size() && shared_[k + n][0] == shared_[k][0]) ++n;
+      return n;
+    };
+    std::size_t start = shared_.size();
+    for (std::size_t k = 0; k < shared_.size(); k += degree(k)) {
+      const std::size_t d = degree(k);
+      if (d > 2) return false;
+      if (d == 1 && start == shared_.size()) start = k;
+    }
+    if (start == shared_.size()) return false;  // only cycles
+    std::size_t walked = 0;
+    for (VertexIndex previous = kNone, v = shared_[start][0];;) {  // along the path from one end
+      const auto run = std::lower_bound(shared_.begin(), shared_.end(), std::array<VertexIndex, 2>{v, 0});
+      const std::size_t k = std::size_t(run - shared_.begin());
+      const std::size_t d = degree(k);
+      const VertexIndex next = shared_[k][1] != previous ? shared_[k][1] : d == 2 ? shared_[k + 1][1] : kNone;
+      if (next == kNone || next == previous) break;
+      previous = v;
+      v = next;
+      if (++walked > edges) return false;
+    }
+    return walked == edges;
+  }
+
+  // Whether vertex v (of face f, in group `small`) touches group `other`, and its curvature when the join
+  // makes it inner: every face around it in the two groups, in one closed fan.
+  std::pair<bool, double> join_at_vertex(FaceIndex f, VertexIndex v, std::uint32_t small,
+                                         std::uint32_t other) {
+    bool touches_other = false, all_in = true;
+    const std::span<const FaceIndex> around = around_.of(v);
+    for (FaceIndex g : around) {
+      const std::uint32_t r = find(parent_, chart_of_[g]);
+      touches_other |= r == other;
+      all_in &= r == small || r == other;
+    }
+    if (!touches_other || !all_in) return {touches_other, 0.0};
+    walk_fan(t_, f, v, fan_);
+    const bool inner = fan_.closed && fan_.faces.size() == around.size();
+    return {true, inner ? fan_.curvature : 0.0};
+  }
+
+  // Whether a face of `small` has an edge, not linked to `other`, between two vertices that a face of `other`
+  // also joins (tangled input: two faces on the same three vertices): the join would have that edge twice.
+  // Both ends touch both groups, so both are on the path.
+  bool doubles_an_edge(std::uint32_t small, std::uint32_t other) {
+    for (std::uint32_t c : members_[small])
+      for (FaceIndex f : faces_[c])
+        for (int i = 0; i < 3; ++i) {
+          const VertexIndex v = t_.faces[f][i], w = t_.faces[f][(i + 1) % 3];
+          const FaceIndex g = t_.neighbor[f][i];
+          if (touching_[v] != stamp_ || touching_[w] != stamp_) continue;
+          if (g != kNone && in_flat_chart(g) && find(parent_, chart_of_[g]) == other) continue;
+          for (FaceIndex h : around_.of(v)) {
+            const Triangle& tri = t_.faces[h];
+            if (find(parent_, chart_of_[h]) == other && (tri[0] == w || tri[1] == w || tri[2] == w))
+              return true;
+          }
+        }
+    return false;
+  }
+
+  double roundness(std::uint32_t group) const {
+    return area_[group] > 0.0 ? perimeter_[group] * perimeter_[group] / area_[group] : 0.0;
+  }
+
+  double edge_length(FaceIndex f, int i) const {
+    const Triangle& tri = t_.faces[f];
+    return (t_.positions[tri[(i + 1) % 3]] - t_.positions[tri[i]]).norm();
+  }
+
+  bool in_flat_chart(FaceIndex f) const {
+    return chart_of_[f] != kNone && !std::isinf(curvature_[chart_of_[f]]);
+  }
+
+  std::size_t group_faces(std::uint32_t group) const {
+    std::size_t n = 0;
+    for (std::uint32_t c : members_[group]) n += faces_[c].size();
+    return n;
+  }
+
+  const Topology& t_;
+  const std::vector<FaceIndex>& chart_of_;
+  double max_curvature_, cos_hard_;
+  std::vector<std::uint32_t> parent_;
+  std::vector<std::vector<FaceIndex>> faces_;        // per flat chart id, its faces
+  std::vector<std::vector<std::uint32_t>> members_;  // per group root, its chart ids (none: not flat)
+  std::vector<double> curvature_;                    // per group root, its total curvature
+  std::vector<double> area_, perimeter_;             // per group root, its 3D area and boundary length
+  Groups around_;                                    // per vertex, its faces in flat charts
+  std::vector<std::uint32_t> seen_;                  // per vertex, the last try_join that visited it
+  std::vector<std::uint32_t> touching_;              // ... and found it touching both groups
+  std::uint32_t stamp_ = 0;
+  Fan fan_;
+  std::vector<std::array<VertexIndex, 2>> shared_;  // try_join's shared edges, both ways
+};
+
+}  // namespace
+
+std::size_t join_flat_charts(const Topology& topology, std::vector<FaceIndex>& chart_of,
+                             std::uint32_t chart_count, double max_curvature, double hard_angle) {
+  std::vector<double> curvature = chart_curvature(topology, chart_of, chart_count, max_curvature);
+  if (!any_flat_pair(topology, chart_of, curvature)) return 0;  // a curved scan: nothing more to do
+  FlatJoiner joiner(topology, chart_of, chart_count, max_curvature, hard_angle, std::move(curvature));
+  const std::size_t joins = joiner.run();
+  for (FaceIndex& c : chart_of)
+    if (c != kNone) c = joiner.root(c);
+  return joins;
+}
+
+}  // namespace unfold
