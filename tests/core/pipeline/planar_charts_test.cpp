@@ -13,8 +13,7 @@
 namespace unfold {
 namespace {
 
-PrimitiveAtlas atlas_of(const TriangleMesh& mesh, Executor* executor = nullptr) {
-  JobOptions options;
+PrimitiveAtlas atlas_of(const TriangleMesh& mesh, Executor* executor = nullptr, JobOptions options = {}) {
   RunContext run;
   run.set_executor(executor);
   StageTimes times;
@@ -110,6 +109,10 @@ TEST(PlanarCharts, DevelopableSurfaceUnrollsAsOneIsometricChart) {
   const double scale = length(0, 0, true) / length(0, 0, false);
   for (std::size_t t = 0; t < arc.triangles.size(); ++t)
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(length(t, k, true), scale * length(t, k, false), 1e-5) << t;
+  // A method that fixes the boundary to a circle keeps the pieces: it would bend the joined strip round.
+  JobOptions tutte;
+  tutte.method = TutteOptions{};
+  EXPECT_GE(atlas_of(arc, nullptr, tutte).gate.charts_final, 2u);
 }
 
 // With threads, the layouts with and without halves are packed at once: the same atlas comes out.
