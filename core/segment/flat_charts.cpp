@@ -38,11 +38,15 @@ std::uint32_t find(std::vector<std::uint32_t>& parent, std::uint32_t c) {
   return c;
 }
 
+//! Faces whose normals' cosine exceeds this (1.4e-6 rad apart) lie in one plane: float positions put about
+//! 1e-7 of noise in the angle sums of planar fans, which these fans are spared.
+constexpr double kPlanarDot = 1.0 - 1e-12;
+
 // The faces around a vertex, walked through linked faces from one of them, and the curvature there.
 struct Fan {
   std::vector<FaceIndex> faces;
   bool closed = false;     // the walk came back to its first face: the vertex is on no boundary or cut edge
-  double curvature = 0.0;  // |2 pi - the angles' sum| when closed
+  double curvature = 0.0;  // |2 pi - the angles' sum| when closed (0 for a fan in one plane)
 };
 
 int corner_of(const Triangle& t, VertexIndex v) { return t[0] == v ? 0 : t[1] == v ? 1 : 2; }
@@ -71,10 +75,16 @@ void walk_fan(const Topology& t, FaceIndex start, VertexIndex v, Fan& fan) {
       fan.faces.push_back(next);
       face = next;
     }
+  fan.curvature = 0.0;
+  if (!fan.closed) return;
+  // A fan in one plane is flat: most of a CAD part's vertices, told without the angles.
+  const Eigen::Vector3d& n = t.normals[start];
+  if (std::all_of(fan.faces.begin(), fan.faces.end(),
+                  [&](FaceIndex f) { return t.normals[f].dot(n) > kPlanarDot; }))
+    return;
   double sum = 0.0;
-  if (fan.closed)
-    for (FaceIndex f : fan.faces) sum += angle_at(t, f, corner_of(t.faces[f], v));
-  fan.curvature = fan.closed ? std::abs(2.0 * std::numbers::pi - sum) : 0.0;
+  for (FaceIndex f : fan.faces) sum += angle_at(t, f, corner_of(t.faces[f], v));
+  fan.curvature = std::abs(2.0 * std::numbers::pi - sum);
 }
 
 // Per chart id: the curvature of the vertices inside it (every face around them in the chart), or infinity
@@ -155,7 +165,7 @@ class FlatJoiner {
     for (FaceIndex f = 0; f < t.faces.size(); ++f)
       if (chart_of[f] != kNone && !std::isinf(curvature_[chart_of[f]])) faces_[chart_of[f]].push_back(f);
     for (std::uint32_t c = 0; c < count; ++c)
-      if (!faces_[c].empty() && is_disc(t, faces_[c])) members_[c] = {c};
+      if (!faces_[c].empty() && euler_characteristic(c) == 1 && is_disc(t, faces_[c])) members_[c] = {c};
     around_ = faces_around(t, faces_);
     for (FaceIndex f = 0; f < t.faces.size(); ++f) {
       if (!in_flat_chart(f)) continue;
@@ -166,6 +176,21 @@ class FlatJoiner {
         if (g == kNone || chart_of[g] != c) perimeter_[c] += edge_length(f, i);
       }
     }
+  }
+
+  // V - E + F of a flat chart, counted in one pass: a plate with holes is told from a disc before is_disc
+  // sorts its edges (the perforated plate subdivided to 572k triangles: 218 -> 38 ms).
+  std::int64_t euler_characteristic(std::uint32_t c) {
+    ++stamp_;
+    std::int64_t vertices = 0, twice_edges = 0;
+    for (FaceIndex f : faces_[c])
+      for (int i = 0; i < 3; ++i) {
+        const VertexIndex v = t_.faces[f][i];
+        if (seen_[v] != stamp_) seen_[v] = stamp_, ++vertices;
+        const FaceIndex g = t_.neighbor[f][i];
+        twice_edges += g != kNone && chart_of_[g] == c ? 1 : 2;
+      }
+    return vertices - twice_edges / 2 + std::int64_t(faces_[c].size());
   }
 
   // Tries every adjacent pair of flat charts once per pair of groups, in face order; returns the joins made.
