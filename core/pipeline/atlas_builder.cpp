@@ -416,6 +416,7 @@ Result<UnfoldedPrimitive> unfold_primitive(const TriangleMesh& mesh, const JobOp
   result.repairs = result.topology.repairs;
   result.gate.charts_segmented = atlas.charts.size();
   result.gate.cones = atlas.cones;
+  result.gate.flat_joined = atlas.flat_joins;
   {
     StageTimer timer(times.unfold);
     auto flat = flatten_charts(result.topology, std::move(atlas), options, run, result.gate);

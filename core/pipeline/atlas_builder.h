@@ -39,6 +39,7 @@ struct GateReport {
   std::uint64_t halved = 0;            //!< big planar charts halved because their halves packed tighter
   std::uint64_t polish_shortened = 0;  //!< charts whose hybrid polish failed the gate and kept a shorter one
   std::uint64_t cones = 0;             //!< cone vertices the cuts of segmentation `none` pass through
+  std::uint64_t flat_joined = 0;       //!< developable charts joined into a neighbour by segmentation
   ForcedSeams forced_seams;            //!< edges made chart boundaries by the `seams` option, per kind
   std::uint64_t solver_iterations = 0;     //!< iterations of the method over the output's charts (1 per direct solve)
   std::uint64_t solver_iterations_max = 0; //!< the most any one output chart took

@@ -40,22 +40,31 @@ json gate_json(std::span<const PrimitiveReport> primitives) {
     sum.halved += p.gate.halved;
     sum.polish_shortened += p.gate.polish_shortened;
     sum.cones += p.gate.cones;
+    sum.flat_joined += p.gate.flat_joined;
     sum.forced_seams.uv0 += p.gate.forced_seams.uv0;
     sum.forced_seams.normals += p.gate.forced_seams.normals;
     sum.solver_iterations += p.gate.solver_iterations;
     sum.solver_iterations_max = std::max(sum.solver_iterations_max, p.gate.solver_iterations_max);
     sum.solver_residual_max = std::max(sum.solver_residual_max, p.gate.solver_residual_max);
   }
-  return {{"charts_segmented", sum.charts_segmented}, {"charts_final", sum.charts_final},
-          {"split_flipped", sum.split_flipped},       {"split_overlap", sum.split_overlap},
-          {"split_stretch", sum.split_stretch},       {"split_failed", sum.split_failed},
-          {"split_long", sum.split_long},             {"merged", sum.merged},
-          {"fallback_slim", sum.fallback_slim},       {"fallback_lscm", sum.fallback_lscm},
-          {"planar", sum.planar},                     {"halved", sum.halved},
+  return {{"charts_segmented", sum.charts_segmented},
+          {"charts_final", sum.charts_final},
+          {"split_flipped", sum.split_flipped},
+          {"split_overlap", sum.split_overlap},
+          {"split_stretch", sum.split_stretch},
+          {"split_failed", sum.split_failed},
+          {"split_long", sum.split_long},
+          {"merged", sum.merged},
+          {"fallback_slim", sum.fallback_slim},
+          {"fallback_lscm", sum.fallback_lscm},
+          {"planar", sum.planar},
+          {"halved", sum.halved},
           {"polish_shortened", sum.polish_shortened},
           {"cones", sum.cones},
+          {"flat_joined", sum.flat_joined},
           {"forced_seams", {{"uv0", sum.forced_seams.uv0}, {"normals", sum.forced_seams.normals}}},
-          {"solver_iterations", sum.solver_iterations}, {"solver_iterations_max", sum.solver_iterations_max},
+          {"solver_iterations", sum.solver_iterations},
+          {"solver_iterations_max", sum.solver_iterations_max},
           {"solver_residual_max", sum.solver_residual_max}};
 }
 

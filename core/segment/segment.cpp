@@ -251,10 +251,13 @@ Result<Atlas> segment(const Topology& topology, const SegmentOptions& options, R
   if (options.coplanar_degrees > 0.0)
     planar = join_coplanar_charts(topology, grower.chart_of(), grower.count(), options.coplanar_degrees);
   // After the coplanar joins: a face with holes is one chart then, and no flat join takes a piece of it.
+  std::size_t flat_joins = 0;
   if (options.flat_curvature > 0.0)
-    join_flat_charts(topology, grower.chart_of(), grower.count(), options.flat_curvature, options.hard_angle);
+    flat_joins = join_flat_charts(topology, grower.chart_of(), grower.count(), options.flat_curvature,
+                                  options.hard_angle);
   UNFOLD_RETURN_IF_ERROR(run.check());  // a cancel during the last stretch of work still wins
   Atlas atlas = to_atlas(grower.chart_of(), grower.count());
+  atlas.flat_joins = flat_joins;
   UNFOLD_RETURN_IF_ERROR(cut_planar_charts(topology, grower.chart_of(), planar, options, atlas, run));
   run.progress("segment", 1.0);
   return atlas;

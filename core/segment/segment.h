@@ -57,7 +57,8 @@ struct Atlas {
   //! are built with make_chart(topology, faces, cut), which splits their vertices along the seams. With
   //! mode `grow` only joined coplanar charts have a cut; the entries of the others are empty.
   std::vector<std::vector<std::uint32_t>> cuts;
-  std::uint64_t cones = 0;  //!< cone vertices placed by mode `none`
+  std::uint64_t cones = 0;       //!< cone vertices placed by mode `none`
+  std::uint64_t flat_joins = 0;  //!< developable charts joined into a neighbour (flat_curvature)
 };
 
 //! Region growing by normal deviation from seeds (the lowest-index free face), in order of angle to the

@@ -100,6 +100,8 @@ TEST(PlanarCharts, DevelopableSurfaceUnrollsAsOneIsometricChart) {
   const TriangleMesh arc = fixtures::cylinder_patch(48, 8, 1.0, 3.0, 2.0);
   const PrimitiveAtlas atlas = atlas_of(arc);
   EXPECT_EQ(atlas.gate.charts_final, 1u);
+  EXPECT_GE(atlas.gate.flat_joined, 1u);
+  EXPECT_EQ(atlas.gate.charts_segmented, 1u);
   EXPECT_EQ(vertices_on_seams(arc, atlas), 0u);
   const auto length = [&](std::size_t t, int k, bool uv) {
     const int l = (k + 1) % 3;
@@ -112,7 +114,9 @@ TEST(PlanarCharts, DevelopableSurfaceUnrollsAsOneIsometricChart) {
   // A method that fixes the boundary to a circle keeps the pieces: it would bend the joined strip round.
   JobOptions tutte;
   tutte.method = TutteOptions{};
-  EXPECT_GE(atlas_of(arc, nullptr, tutte).gate.charts_final, 2u);
+  const PrimitiveAtlas pieces = atlas_of(arc, nullptr, tutte);
+  EXPECT_GE(pieces.gate.charts_final, 2u);
+  EXPECT_EQ(pieces.gate.flat_joined, 0u);
 }
 
 // With threads, the layouts with and without halves are packed at once: the same atlas comes out.

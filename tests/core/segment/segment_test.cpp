@@ -158,7 +158,10 @@ TEST(Segment, DevelopablePiecesAreJoined) {
   EXPECT_EQ(atlas.charts[0].size(), topo.faces.size());
   SegmentOptions apart;
   apart.flat_curvature = 0.0;
-  EXPECT_GE(segment_ok(topo, apart).charts.size(), 2u);
+  const Atlas grown = segment_ok(topo, apart);
+  EXPECT_GE(grown.charts.size(), 2u);
+  EXPECT_EQ(atlas.flat_joins, grown.charts.size() - 1);  // each join removed one chart
+  EXPECT_EQ(grown.flat_joins, 0u);
 }
 
 // The same arc 0.5 high would unroll to a 6:1 strip, which packs worse than its two 3:1 pieces.
