@@ -148,6 +148,20 @@ TEST(Segment, ChartsTiltedApartAreNotJoined) {
   EXPECT_GE(atlas.charts.size(), 2u);
 }
 
+// The segmentation with the flat joins off: growth's charts alone.
+Atlas unjoined(const Topology& topo) {
+  SegmentOptions apart;
+  apart.flat_curvature = 0.0;
+  return segment_ok(topo, apart);
+}
+
+// Growth cuts `topo` into several charts, and the flat joins leave them as they are.
+void expect_nothing_joined(const Topology& topo) {
+  const Atlas grown = unjoined(topo);
+  ASSERT_GE(grown.charts.size(), 2u);
+  EXPECT_EQ(segment_ok(topo).charts, grown.charts);
+}
+
 // 172 degrees of a cylinder: growth's 55-degree normal bound cuts it, but it is developable, so the pieces
 // are joined again into one chart (a 3 x 2 rectangle unrolled, compact enough).
 TEST(Segment, DevelopablePiecesAreJoined) {
@@ -156,9 +170,7 @@ TEST(Segment, DevelopablePiecesAreJoined) {
   expect_valid_atlas(topo, atlas);
   ASSERT_EQ(atlas.charts.size(), 1u);
   EXPECT_EQ(atlas.charts[0].size(), topo.faces.size());
-  SegmentOptions apart;
-  apart.flat_curvature = 0.0;
-  const Atlas grown = segment_ok(topo, apart);
+  const Atlas grown = unjoined(topo);
   EXPECT_GE(grown.charts.size(), 2u);
   EXPECT_EQ(atlas.flat_joins, grown.charts.size() - 1);  // each join removed one chart
   EXPECT_EQ(grown.flat_joins, 0u);
@@ -166,23 +178,11 @@ TEST(Segment, DevelopablePiecesAreJoined) {
 
 // The same arc 0.5 high would unroll to a 6:1 strip, which packs worse than its two 3:1 pieces.
 TEST(Segment, FlatJoinsStopShortOfLongStrips) {
-  const Topology topo = build(fixtures::cylinder_patch(48, 4, 1.0, 3.0, 0.5));
-  SegmentOptions apart;
-  apart.flat_curvature = 0.0;
-  const Atlas grown = segment_ok(topo, apart);
-  ASSERT_GE(grown.charts.size(), 2u);
-  EXPECT_EQ(segment_ok(topo).charts, grown.charts);
+  expect_nothing_joined(build(fixtures::cylinder_patch(48, 4, 1.0, 3.0, 0.5)));
 }
 
 // Curved charts are never joined, however gently they curve: a hemisphere's vertices each have curvature.
-TEST(Segment, CurvedPiecesAreNotJoined) {
-  const Topology topo = build(fixtures::hemisphere(16, 48));
-  SegmentOptions apart;
-  apart.flat_curvature = 0.0;
-  const Atlas grown = segment_ok(topo, apart);
-  ASSERT_GE(grown.charts.size(), 2u);
-  EXPECT_EQ(segment_ok(topo).charts, grown.charts);
-}
+TEST(Segment, CurvedPiecesAreNotJoined) { expect_nothing_joined(build(fixtures::hemisphere(16, 48))); }
 
 // A full tube is developable too, but joining all its pieces would close it around: every join keeps a disc.
 TEST(Segment, FlatJoinsNeverCloseALoop) {
@@ -194,9 +194,7 @@ TEST(Segment, FlatJoinsNeverCloseALoop) {
   const Atlas atlas = segment_ok(topo);
   expect_valid_atlas(topo, atlas);
   EXPECT_TRUE(atlas.cuts.empty());
-  SegmentOptions apart;
-  apart.flat_curvature = 0.0;
-  EXPECT_LT(atlas.charts.size(), segment_ok(topo, apart).charts.size());
+  EXPECT_LT(atlas.charts.size(), unjoined(topo).charts.size());
 }
 
 TEST(Segment, CubeGivesItsSixSides) {
