@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "segment/segment.h"
+#include "segment/vertex_ring.h"
 
 namespace unfold {
 namespace {
@@ -42,14 +43,12 @@ std::uint32_t find(std::vector<std::uint32_t>& parent, std::uint32_t c) {
 //! 1e-7 of noise in the angle sums of planar fans, which these fans are spared.
 constexpr double kPlanarDot = 1.0 - 1e-12;
 
-// The faces around a vertex, walked through linked faces from one of them, and the curvature there.
+// The faces around a vertex (ring_around from one of them), and the curvature there.
 struct Fan {
   std::vector<FaceIndex> faces;
-  bool closed = false;     // the walk came back to its first face: the vertex is on no boundary or cut edge
+  bool closed = false;     // the ring closed: the vertex is on no boundary or cut edge
   double curvature = 0.0;  // |2 pi - the angles' sum| when closed (0 for a fan in one plane)
 };
-
-int corner_of(const Triangle& t, VertexIndex v) { return t[0] == v ? 0 : t[1] == v ? 1 : 2; }
 
 double angle_at(const Topology& t, FaceIndex f, int i) {
   const Triangle& tri = t.faces[f];
@@ -58,23 +57,9 @@ double angle_at(const Topology& t, FaceIndex f, int i) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
-// Walks the fan of vertex v from face `start` (which has v) both ways; linked faces are consistently
-// oriented, so one way crosses the edge leaving v and the other the edge entering it.
+// The fan of vertex v from face `start` (which has v), and its curvature when it closes.
 void walk_fan(const Topology& t, FaceIndex start, VertexIndex v, Fan& fan) {
-  fan.faces.assign(1, start);
-  fan.closed = false;
-  for (int way = 0; way < 2 && !fan.closed; ++way)
-    for (FaceIndex face = start; fan.faces.size() <= t.faces.size();) {
-      const int i = corner_of(t.faces[face], v);
-      const FaceIndex next = t.neighbor[face][way == 0 ? i : (i + 2) % 3];
-      if (next == kNone) break;
-      if (next == start) {
-        fan.closed = true;
-        break;
-      }
-      fan.faces.push_back(next);
-      face = next;
-    }
+  fan.closed = ring_around(t, v, start, fan.faces, t.faces.size());
   fan.curvature = 0.0;
   if (!fan.closed) return;
   // A fan in one plane is flat: most of a CAD part's vertices, told without the angles.

@@ -8,11 +8,12 @@
 #include <vector>
 
 #include "segment/disc_rule.h"
+#include "segment/vertex_ring.h"
 
 namespace unfold {
 namespace {
 
-constexpr int kPasses = 4;                   // passes over all faces: each wears away one layer of teeth
+constexpr int kPasses = 4;                    // passes over all faces: each wears away one layer of teeth
 constexpr std::size_t kPollEvery = 1u << 14;  // faces between cancellation polls
 constexpr std::size_t kMaxFan = 4;            // faces of a vertex's fan moved at once at most
 constexpr std::size_t kMaxRing = 32;          // faces around a vertex looked at at most
@@ -57,23 +58,13 @@ class Smoother {
 
  private:
   // Where v sits in face f (0, 1 or 2): edge corner(f, v) leaves v forward, the opposite edge is the next.
-  int corner(FaceIndex f, VertexIndex v) const {
-    const Triangle& t = t_.faces[f];
-    return t[0] == v ? 0 : t[1] == v ? 1 : 2;
-  }
+  int corner(FaceIndex f, VertexIndex v) const { return corner_of(t_.faces[f], v); }
 
   // The faces around vertex v in order (each linked to the next across the edge that leaves v forward), when
   // they close around it and are all of v's faces: v is inside the surface, with one fan (a vertex where
   // two fans touch is not). False otherwise, or when more than kMaxRing.
   bool ring_of(VertexIndex v, FaceIndex start, std::vector<FaceIndex>& ring) const {
-    ring.clear();
-    for (FaceIndex face = start; ring.size() < kMaxRing;) {
-      ring.push_back(face);
-      face = t_.neighbor[face][corner(face, v)];
-      if (face == kNone) return false;
-      if (face == start) return ring.size() == faces_at_[v];
-    }
-    return false;
+    return ring_around(t_, v, start, ring, kMaxRing) && ring.size() == faces_at_[v];
   }
 
   // Marks the vertices of edges between two charts: only there can a fan move.
