@@ -11,6 +11,7 @@
 #include <span>
 #include <utility>
 
+#include "common/bucket_sort.h"
 #include "segment/segment.h"
 #include "segment/vertex_ring.h"
 
@@ -22,15 +23,6 @@ namespace {
 //! CAD stand-ins, 16 / 18 / 20 / no bound: spur gear 46 / 33 / 28 / 13 charts at packing 0.748 / 0.741 /
 //! 0.730 / 0.677 (0.773 unjoined), hex nut 11 / 11 / 7 / 4 at 0.656 / 0.656 / 0.618 / 0.451 (0.656).
 constexpr double kCompact = 18.0;
-
-// Items grouped by an index, as offsets into one array.
-struct Groups {
-  std::vector<std::uint32_t> offset;
-  std::vector<FaceIndex> items;
-  std::span<const FaceIndex> of(std::size_t g) const {
-    return {items.data() + offset[g], items.data() + offset[g + 1]};
-  }
-};
 
 constexpr double kCurved = std::numeric_limits<double>::infinity();
 
@@ -100,22 +92,6 @@ std::vector<double> chart_curvature(const Topology& t, const std::vector<FaceInd
   return curvature;
 }
 
-// Per vertex, the faces of `charts` around it.
-Groups faces_around(const Topology& t, const std::vector<std::vector<FaceIndex>>& charts) {
-  Groups out;
-  out.offset.assign(t.positions.size() + 1, 0);
-  for (const std::vector<FaceIndex>& chart : charts)
-    for (FaceIndex f : chart)
-      for (VertexIndex v : t.faces[f]) ++out.offset[v + 1];
-  std::partial_sum(out.offset.begin(), out.offset.end(), out.offset.begin());
-  out.items.resize(out.offset.back());
-  std::vector<std::uint32_t> next(out.offset.begin(), out.offset.end() - 1);
-  for (const std::vector<FaceIndex>& chart : charts)
-    for (FaceIndex f : chart)
-      for (VertexIndex v : t.faces[f]) out.items[next[v]++] = f;
-  return out;
-}
-
 // Whether some edge links two flat charts (curvature as chart_curvature).
 bool any_flat_pair(const Topology& t, const std::vector<FaceIndex>& chart_of,
                    const std::vector<double>& curvature) {
@@ -151,7 +127,10 @@ class FlatJoiner {
       if (chart_of[f] != kNone && !std::isinf(curvature_[chart_of[f]])) faces_[chart_of[f]].push_back(f);
     for (std::uint32_t c = 0; c < count; ++c)
       if (!faces_[c].empty() && euler_characteristic(c) == 1 && is_disc(t, faces_[c])) members_[c] = {c};
-    around_ = faces_around(t, faces_);
+    // Per vertex, the corners 3 f + i of flat charts' faces at it.
+    around_ = group_indices(3 * t.faces.size(), t.positions.size(), [&](std::size_t c) {
+      return in_flat_chart(FaceIndex(c / 3)) ? std::size_t{t.faces[c / 3][c % 3]} : kSkipIndex;
+    });
     for (FaceIndex f = 0; f < t.faces.size(); ++f) {
       if (!in_flat_chart(f)) continue;
       const FaceIndex c = chart_of[f];
@@ -285,9 +264,9 @@ class FlatJoiner {
   std::pair<bool, double> join_at_vertex(FaceIndex f, VertexIndex v, std::uint32_t small,
                                          std::uint32_t other) {
     bool touches_other = false, all_in = true;
-    const std::span<const FaceIndex> around = around_.of(v);
-    for (FaceIndex g : around) {
-      const std::uint32_t r = find(parent_, chart_of_[g]);
+    const std::span<const std::uint32_t> around = corners_at(v);
+    for (std::uint32_t corner : around) {
+      const std::uint32_t r = find(parent_, chart_of_[corner / 3]);
       touches_other |= r == other;
       all_in &= r == small || r == other;
     }
@@ -308,7 +287,8 @@ class FlatJoiner {
           const FaceIndex g = t_.neighbor[f][i];
           if (touching_[v] != stamp_ || touching_[w] != stamp_) continue;
           if (g != kNone && in_flat_chart(g) && find(parent_, chart_of_[g]) == other) continue;
-          for (FaceIndex h : around_.of(v)) {
+          for (std::uint32_t corner : corners_at(v)) {
+            const FaceIndex h = corner / 3;
             const Triangle& tri = t_.faces[h];
             if (find(parent_, chart_of_[h]) == other && (tri[0] == w || tri[1] == w || tri[2] == w))
               return true;
@@ -324,6 +304,10 @@ class FlatJoiner {
   double edge_length(FaceIndex f, int i) const {
     const Triangle& tri = t_.faces[f];
     return (t_.positions[tri[(i + 1) % 3]] - t_.positions[tri[i]]).norm();
+  }
+
+  std::span<const std::uint32_t> corners_at(VertexIndex v) const {
+    return {around_.items.data() + around_.start[v], around_.items.data() + around_.start[v + 1]};
   }
 
   bool in_flat_chart(FaceIndex f) const {
@@ -344,7 +328,7 @@ class FlatJoiner {
   std::vector<std::vector<std::uint32_t>> members_;  // per group root, its chart ids (none: not flat)
   std::vector<double> curvature_;                    // per group root, its total curvature
   std::vector<double> area_, perimeter_;             // per group root, its 3D area and boundary length
-  Groups around_;                                    // per vertex, its faces in flat charts
+  IndexGroups around_;                               // per vertex, the corners of flat charts' faces at it
   std::vector<std::uint32_t> seen_;                  // per vertex, the last try_join that visited it
   std::vector<std::uint32_t> touching_;              // ... and found it touching both groups
   std::uint32_t stamp_ = 0;
